@@ -1,0 +1,330 @@
+//! The one place that calls diffsol: integration of an ODE y' = f(t, y) with events and dense output.
+//!
+//! diffsol's API changes between minor versions (the crate is pinned exactly in `Cargo.toml`); everything
+//! else in this crate talks to this small module only.
+//!
+//! Error control: diffsol accepts a step when the weighted RMS norm of the local error estimate, with
+//! weights `atol_i + rtol |y_i|`, is at most one. [`Tolerances`] carries those two numbers; each model
+//! documents the absolute tolerances it chooses for its components.
+//!
+//! Events: root functions g(t, y) are watched for sign changes; diffsol locates a root by bisection of its
+//! dense output to about 100 machine epsilons of t (so about 1e-12 s at t ~ 1e4 s) and the solver is moved
+//! back to that instant before the root is reported.
+
+use diffsol::{NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
+use thiserror::Error;
+
+/// Failure of an integration, with the time and the state where it happened.
+#[derive(Debug, Clone, Error)]
+pub enum SolverError {
+    /// diffsol reported an error (step size underflow, too many steps, non-convergence, ...).
+    #[error("integration failed at t = {t:.9e} s ({reason}); state y = {y:?}")]
+    Failed {
+        /// Time reached, s.
+        t: f64,
+        /// State at that time (model units, see the model's state layout).
+        y: Vec<f64>,
+        /// diffsol's message.
+        reason: String,
+    },
+    /// The right-hand side produced a non-finite value.
+    #[error("non-finite state at t = {t:.9e} s: y = {y:?}")]
+    NonFinite {
+        /// Time, s.
+        t: f64,
+        /// State.
+        y: Vec<f64>,
+    },
+    /// Invalid integration settings.
+    #[error("invalid solver setting `{field}` = {value}: {allowed}")]
+    Setting {
+        /// Name of the setting.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// Allowed range.
+        allowed: &'static str,
+    },
+}
+
+/// Relative and absolute error tolerances (see the module documentation for the norm).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tolerances {
+    /// Relative tolerance (dimensionless), in (0, 1).
+    pub rtol: f64,
+    /// Absolute tolerance per component, in the component's unit; one value is broadcast to all.
+    pub atol: Vec<f64>,
+}
+
+impl Tolerances {
+    /// Tolerances with one absolute tolerance for every component.
+    pub fn new(rtol: f64, atol: f64) -> Self {
+        Self {
+            rtol,
+            atol: vec![atol],
+        }
+    }
+
+    fn validate(&self, n: usize) -> Result<Vec<f64>, SolverError> {
+        if !(self.rtol.is_finite() && self.rtol > 0.0 && self.rtol < 1.0) {
+            return Err(SolverError::Setting {
+                field: "rtol",
+                value: self.rtol,
+                allowed: "must be in (0, 1)",
+            });
+        }
+        let atol = match self.atol.len() {
+            1 => vec![self.atol[0]; n],
+            k if k == n => self.atol.clone(),
+            k => {
+                return Err(SolverError::Setting {
+                    field: "atol",
+                    value: k as f64,
+                    allowed: "needs one value or one per state component",
+                })
+            }
+        };
+        if let Some(&bad) = atol.iter().find(|a| !(a.is_finite() && **a > 0.0)) {
+            return Err(SolverError::Setting {
+                field: "atol",
+                value: bad,
+                allowed: "must be finite and > 0",
+            });
+        }
+        Ok(atol)
+    }
+}
+
+/// What the observer wants after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Control {
+    /// Go on integrating.
+    Continue,
+    /// Stop here (the outcome reports [`StopReason::Observer`]).
+    Stop,
+}
+
+/// Why an integration ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StopReason {
+    /// The final time was reached.
+    EndTime,
+    /// Root function `index` changed sign at the reported time.
+    Root {
+        /// Index of the root function.
+        index: usize,
+    },
+    /// The observer asked to stop.
+    Observer,
+}
+
+/// One accepted step, as seen by an observer: the step covers `[t_prev, t]`, and `interpolate` gives the
+/// solver's dense output anywhere inside it.
+pub struct StepView<'s> {
+    /// Start of the step, s.
+    pub t_prev: f64,
+    /// End of the step, s.
+    pub t: f64,
+    /// State at `t`.
+    pub y: &'s [f64],
+    interp: &'s dyn Fn(f64) -> Result<Vec<f64>, SolverError>,
+}
+
+impl StepView<'_> {
+    /// Dense output at `tq` in `[t_prev, t]`.
+    pub fn interpolate(&self, tq: f64) -> Result<Vec<f64>, SolverError> {
+        (self.interp)(tq)
+    }
+}
+
+/// Result of [`integrate`].
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// Final time, s.
+    pub t: f64,
+    /// Final state.
+    pub y: Vec<f64>,
+    /// Why the integration ended.
+    pub reason: StopReason,
+    /// Number of accepted steps.
+    pub steps: usize,
+}
+
+/// Settings of one integration.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Error tolerances.
+    pub tol: Tolerances,
+    /// Initial step size, s (diffsol adapts it).
+    pub h0: f64,
+    /// Largest number of accepted steps before the integration fails.
+    pub max_steps: usize,
+}
+
+impl Settings {
+    /// Settings with the given tolerances, `h0 = 1e-3` s and at most 10^6 steps.
+    pub fn new(tol: Tolerances) -> Self {
+        Self {
+            tol,
+            h0: 1e-3,
+            max_steps: 1_000_000,
+        }
+    }
+}
+
+/// Root functions g(t, y) watched for sign changes: `roots(t, y, g)` fills `g[..count]`.
+pub struct Events<G> {
+    /// The root functions.
+    pub roots: G,
+    /// How many there are.
+    pub count: usize,
+}
+
+/// The type of [`Events::none`].
+pub type NoEvents = Events<fn(f64, &[f64], &mut [f64])>;
+
+impl Events<fn(f64, &[f64], &mut [f64])> {
+    /// No root functions.
+    pub fn none() -> NoEvents {
+        fn nothing(_: f64, _: &[f64], _: &mut [f64]) {}
+        Events {
+            roots: nothing,
+            count: 0,
+        }
+    }
+}
+
+/// Integrate y' = `rhs(t, y, dy)` from `y0` over `span = (t0, t_end)` with the explicit Tsitouras 5(4)
+/// method of diffsol, watching the root functions of `events` for sign changes and calling `observer` after
+/// every accepted step (and at a located root).
+///
+/// The integration stops at `t_end`, at the first root, or when the observer returns [`Control::Stop`].
+pub fn integrate<F, G, O>(
+    rhs: F,
+    events: Events<G>,
+    y0: &[f64],
+    span: (f64, f64),
+    settings: &Settings,
+    mut observer: O,
+) -> Result<Outcome, SolverError>
+where
+    F: Fn(f64, &[f64], &mut [f64]),
+    G: Fn(f64, &[f64], &mut [f64]),
+    O: FnMut(&StepView<'_>) -> Control,
+{
+    let (t0, t_end) = span;
+    let Events {
+        roots,
+        count: nroots,
+    } = events;
+    let n = y0.len();
+    let atol = settings.tol.validate(n)?;
+    if !(t_end.is_finite() && t0.is_finite() && t_end > t0) {
+        return Err(SolverError::Setting {
+            field: "t_end",
+            value: t_end,
+            allowed: "must be finite and after t0",
+        });
+    }
+    if let Some(bad) = y0.iter().find(|v| !v.is_finite()) {
+        return Err(SolverError::Setting {
+            field: "y0",
+            value: *bad,
+            allowed: "every component must be finite",
+        });
+    }
+    let y_init = y0.to_vec();
+    let nr = nroots.max(1);
+    let problem = OdeBuilder::<NalgebraMat<f64>>::new()
+        .t0(t0)
+        .h0(settings.h0)
+        .rtol(settings.tol.rtol)
+        .atol(atol)
+        .rhs(|x: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| rhs(t, x, dy))
+        .root(
+            |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
+                if nroots == 0 {
+                    g[0] = 1.0;
+                } else {
+                    roots(t, x, g)
+                }
+            },
+            nr,
+        )
+        .init(
+            move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init),
+            n,
+        )
+        .build()
+        .map_err(|e| fail(t0, y0, e))?;
+    let mut problem = problem;
+    problem.ode_options.max_number_timesteps = settings.max_steps;
+    let mut solver = problem.tsit45().map_err(|e| fail(t0, y0, e))?;
+    solver.set_stop_time(t_end).map_err(|e| fail(t0, y0, e))?;
+    let mut steps = 0usize;
+    let mut t_prev = t0;
+    loop {
+        let res = solver.step();
+        let reason = match res {
+            Ok(r) => r,
+            Err(e) => {
+                let st = solver.state();
+                return Err(fail(st.t, &st.y.clone_as_vec(), e));
+            }
+        };
+        let (t_now, stop) = match reason {
+            OdeSolverStopReason::InternalTimestep => (solver.state().t, None),
+            OdeSolverStopReason::TstopReached => (solver.state().t, Some(StopReason::EndTime)),
+            OdeSolverStopReason::RootFound(t_root, index) => {
+                let y_step = solver.state().y.clone_as_vec();
+                solver
+                    .state_mut_back(t_root)
+                    .map_err(|e| fail(t_root, &y_step, e))?;
+                (t_root, Some(StopReason::Root { index }))
+            }
+        };
+        steps += 1;
+        let y_now: Vec<f64> = solver.state().y.clone_as_vec();
+        if y_now.iter().any(|v| !v.is_finite()) {
+            return Err(SolverError::NonFinite { t: t_now, y: y_now });
+        }
+        let interp = |tq: f64| -> Result<Vec<f64>, SolverError> {
+            solver
+                .interpolate(tq)
+                .map(|v| v.clone_as_vec())
+                .map_err(|e| fail(tq, &y_now, e))
+        };
+        let view = StepView {
+            t_prev,
+            t: t_now,
+            y: &y_now,
+            interp: &interp,
+        };
+        let ctl = observer(&view);
+        if let Some(reason) = stop {
+            return Ok(Outcome {
+                t: t_now,
+                y: y_now,
+                reason,
+                steps,
+            });
+        }
+        if ctl == Control::Stop {
+            return Ok(Outcome {
+                t: t_now,
+                y: y_now,
+                reason: StopReason::Observer,
+                steps,
+            });
+        }
+        t_prev = t_now;
+    }
+}
+
+fn fail(t: f64, y: &[f64], e: impl std::fmt::Display) -> SolverError {
+    SolverError::Failed {
+        t,
+        y: y.to_vec(),
+        reason: e.to_string(),
+    }
+}
