@@ -57,3 +57,32 @@ proptest! {
         }
     }
 }
+
+/// The printed (OCR) variants of eq. (22) and of R_e disagree with the Lagrange equations: evidence for
+/// ERRATA E4-E6, and a check that the comparison above can fail. Each printed variant is the closed form
+/// plus the difference between the printed and the derived term.
+#[test]
+fn val_analytic_printed_variants_disagree_with_lagrange() {
+    use tether_deploy::nominal::coefficients::{dm_e_dl, j_e, m_e, v_e};
+    let sys = SystemParams::new(20.0, 10.0, 0.2e-3).unwrap();
+    let orbit = Orbit::paper();
+    let om = orbit.omega();
+    let y = [8e3, 2.0, 0.4, 2e-4, 0.3, -1e-4];
+    let f = 0.03;
+    let ad = accelerations_lagrange(&sys, &orbit, &y, 0.0, f, Gravity::SecondOrder).unwrap();
+    let closed = accelerations(&sys, &orbit, &y, f);
+    let (l, ld, th, be) = (y[0], y[1], y[2], y[4]);
+    let c2 = th.cos().powi(2);
+    // E5: printed "Omega sin 2theta sin beta" instead of (1/2) Omega sin 2theta sin beta in (22)
+    let k = 2.0 * v_e(&sys, l) * l * ld / j_e(&sys, l);
+    let e5 = closed[2] - k * 0.5 * om * (2.0 * th).sin() * be.sin() / c2;
+    // E6: printed "-2 L^2 Omega^2 cos^2 theta sin 2beta" instead of -2 Omega^2 cos^2 theta sin 2beta
+    let e6 = closed[2] - 2.0 * (l * l - 1.0) * om * om * (2.0 * be).sin();
+    // E4: printed R_e = rho L^2 (...)/(2M), i.e. L^2 in place of L'^2
+    let e4 = closed[0] - 0.5 * dm_e_dl(&sys, l) * (l * l - ld * ld) / m_e(&sys, l);
+    let rel = |a: f64, b: f64| ((a - b) / b).abs();
+    assert!(rel(closed[2], ad[2]) < 1e-10);
+    assert!(rel(e5, ad[2]) > 1e-3, "E5 variant agrees: {}", rel(e5, ad[2]));
+    assert!(rel(e6, ad[2]) > 1.0, "E6 variant agrees");
+    assert!(rel(e4, ad[0]) > 1.0, "E4 variant agrees");
+}
