@@ -21,6 +21,13 @@
 //! the line with a `NOTE:`, and `validation/ERRATA.md` gives the evidence.
 #![warn(missing_docs)]
 
+pub mod cases;
+pub mod control;
+pub mod figures;
 pub mod nominal;
+pub mod output;
 pub mod params;
+pub mod plots;
+pub mod report;
+pub mod scenario;
 pub mod solver;

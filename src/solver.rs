@@ -127,6 +127,8 @@ pub struct StepView<'s> {
     pub t: f64,
     /// State at `t`.
     pub y: &'s [f64],
+    /// The root function that ended the integration at `t`, if any.
+    pub root: Option<usize>,
     interp: &'s dyn Fn(f64) -> Result<Vec<f64>, SolverError>,
 }
 
@@ -235,6 +237,7 @@ where
     }
     let y_init = y0.to_vec();
     let nr = nroots.max(1);
+    let roots_ref = &roots;
     let problem = OdeBuilder::<NalgebraMat<f64>>::new()
         .t0(t0)
         .h0(settings.h0)
@@ -246,7 +249,7 @@ where
                 if nroots == 0 {
                     g[0] = 1.0;
                 } else {
-                    roots(t, x, g)
+                    roots_ref(t, x, g)
                 }
             },
             nr,
@@ -276,11 +279,40 @@ where
             OdeSolverStopReason::InternalTimestep => (solver.state().t, None),
             OdeSolverStopReason::TstopReached => (solver.state().t, Some(StopReason::EndTime)),
             OdeSolverStopReason::RootFound(t_root, index) => {
+                // diffsol locates a root by bisection to ~100 eps of t, and the reported time may lie on
+                // either side of the crossing. Report instead the first of
+                // t_root + {0, 1e-14, 1e-13, ...} * max(1, |t|) (up to the end of the step) at which the root
+                // function already has the sign it has at the end of the step, so that a restart from that
+                // instant cannot see the same crossing again.
+                let t_end_step = solver.state().t;
                 let y_step = solver.state().y.clone_as_vec();
+                let mut g = vec![0.0; nr];
+                roots_ref(t_end_step, &y_step, &mut g);
+                let new_sign = g[index].signum();
+                let mut t_at = t_root;
+                let mut delta = 0.0;
+                let unit = t_root.abs().max(1.0);
+                loop {
+                    let tq = (t_root + delta).min(t_end_step);
+                    let yq = solver
+                        .interpolate(tq)
+                        .map_err(|e| fail(tq, &y_step, e))?
+                        .clone_as_vec();
+                    roots_ref(tq, &yq, &mut g);
+                    if (g[index] != 0.0 && g[index].signum() == new_sign) || tq >= t_end_step {
+                        t_at = tq.max(t_at);
+                        break;
+                    }
+                    delta = if delta == 0.0 {
+                        1e-14 * unit
+                    } else {
+                        delta * 10.0
+                    };
+                }
                 solver
-                    .state_mut_back(t_root)
-                    .map_err(|e| fail(t_root, &y_step, e))?;
-                (t_root, Some(StopReason::Root { index }))
+                    .state_mut_back(t_at)
+                    .map_err(|e| fail(t_at, &y_step, e))?;
+                (t_at, Some(StopReason::Root { index }))
             }
         };
         steps += 1;
@@ -298,6 +330,10 @@ where
             t_prev,
             t: t_now,
             y: &y_now,
+            root: match stop {
+                Some(StopReason::Root { index }) => Some(index),
+                _ => None,
+            },
             interp: &interp,
         };
         let ctl = observer(&view);

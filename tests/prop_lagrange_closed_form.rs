@@ -82,7 +82,11 @@ fn val_analytic_printed_variants_disagree_with_lagrange() {
     let e4 = closed[0] - 0.5 * dm_e_dl(&sys, l) * (l * l - ld * ld) / m_e(&sys, l);
     let rel = |a: f64, b: f64| ((a - b) / b).abs();
     assert!(rel(closed[2], ad[2]) < 1e-10);
-    assert!(rel(e5, ad[2]) > 1e-3, "E5 variant agrees: {}", rel(e5, ad[2]));
+    assert!(
+        rel(e5, ad[2]) > 1e-3,
+        "E5 variant agrees: {}",
+        rel(e5, ad[2])
+    );
     assert!(rel(e6, ad[2]) > 1.0, "E6 variant agrees");
     assert!(rel(e4, ad[0]) > 1.0, "E4 variant agrees");
 }

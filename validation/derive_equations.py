@@ -80,6 +80,12 @@ def ddt(expr):
         sp.diff(expr, qdi) * qddi for qdi, qddi in zip(QD, QDD))
 
 
+def int_s(expr):
+    """int_0^L expr ds for an integrand polynomial in s (exact, term by term)."""
+    P = sp.Poly(sp.expand(expr), s).integrate().as_expr()
+    return sp.expand(P.subs(s, L) - P.subs(s, 0))
+
+
 def dot(a, b):
     return (a.T * b)[0, 0]
 
@@ -89,25 +95,41 @@ def dot(a, b):
 # ---------------------------------------------------------------------------
 CHECKS = []   # (name, ok, method, numeric_max)
 RNG = random.Random(20240611)
-_ct, _st, _cb, _sb = sp.symbols("c_t s_t c_b s_b")
 ANGLES = {th, be}
 
 
 def trig_poly_zero(expr):
-    """Exact zero test: rational function in sin/cos of theta, beta reduced
-    modulo sin^2+cos^2-1 (the two generators form a Groebner basis)."""
-    e = sp.expand_trig(sp.expand(expr))
-    e = e.subs({sp.cos(th): _ct, sp.sin(th): _st, sp.cos(be): _cb, sp.sin(be): _sb})
-    if e.has(th) or e.has(be):
+    """Exact zero test: after expand_trig, every sin(a), cos(a) is replaced by
+    new symbols s_a, c_a; the numerator of the resulting rational function is
+    reduced modulo {s_a^2 + c_a^2 - 1} (a Groebner basis, since the leading
+    terms s_a^2 are pairwise coprime).  Remainder 0 <=> identity."""
+    try:
+        e = sp.sympify(expr).replace(sp.tan, lambda a: sp.sin(a) / sp.cos(a))
+        e = e.replace(sp.cot, lambda a: sp.cos(a) / sp.sin(a))
+        e = sp.expand_trig(sp.expand(e))
+        args = sorted({f.args[0] for f in e.atoms(sp.sin, sp.cos)}, key=sp.default_sort_key)
+        rep, G, S, C = {}, [], [], []
+        for k, a in enumerate(args):
+            sa, ca = sp.Symbol(f"_s{k}"), sp.Symbol(f"_c{k}")
+            rep[sp.sin(a)] = sa
+            rep[sp.cos(a)] = ca
+            G.append(sa ** 2 + ca ** 2 - 1)
+            S.append(sa)
+            C.append(ca)
+        e = e.xreplace(rep)
+        if e.atoms(sp.Function):
+            return False
+        num, _den = sp.fraction(sp.together(e))
+        num = sp.expand(num)
+        if num == 0:
+            return True
+        if not G:
+            return False
+        others = sorted(num.free_symbols - set(S) - set(C), key=str)
+        _, r = sp.reduced(num, G, *S, *C, *others, order="lex")
+        return sp.expand(r) == 0
+    except sp.PolynomialError:
         return False
-    num, _den = sp.fraction(sp.together(e))
-    num = sp.expand(num)
-    if num == 0:
-        return True
-    others = sorted(num.free_symbols - {_ct, _st, _cb, _sb}, key=str)
-    G = [_st ** 2 + _ct ** 2 - 1, _sb ** 2 + _cb ** 2 - 1]
-    _, r = sp.reduced(num, G, _st, _sb, _ct, _cb, *others, order="lex")
-    return sp.expand(r) == 0
 
 
 def rand_point(free):
@@ -131,8 +153,8 @@ def num_eval(expr, n=4):
     tries = 0
     while got < n and tries < 5 * n:
         tries += 1
-        val = expr.subs(rand_point(free))
-        val = sp.N(val, 60)
+        pt = {k: sp.Float(v, 80) for k, v in rand_point(free).items()}
+        val = sp.N(expr.xreplace(pt), 60)
         if not val.is_finite:
             continue
         got += 1
@@ -145,17 +167,41 @@ def is_zero(expr):
     expr = sp.sympify(expr)
     if expr == 0:
         return "trivial"
+    if sp.expand(expr) == 0:
+        return "expand"
+    if trig_poly_zero(expr):
+        return "reduction"
     if sp.simplify(expr) == 0:
         return "simplify"
     if sp.trigsimp(sp.simplify(sp.expand(expr))) == 0:
         return "trigsimp"
-    if trig_poly_zero(expr):
-        return "reduction mod sin^2+cos^2=1"
     return None
 
 
-def check_zero(name, expr):
-    """Assert expr == 0 symbolically AND numerically; record the result."""
+RATES = (Ld, thd, bed, Ldd, thdd, bedd, Fn)
+
+
+def simplify_zero(expr):
+    """sympy.simplify (then trigsimp) of expr must give 0.  If expr is a
+    polynomial in the rates (and F_n), each coefficient is simplified
+    separately, which is equivalent and much faster."""
+    e = sp.expand(expr)
+    gens = [g for g in RATES if e.has(g)]
+    try:
+        coeffs = sp.Poly(e, *gens).coeffs() if gens else [e]
+    except sp.PolynomialError:
+        coeffs = [e]
+    for c in coeffs:
+        z = sp.simplify(c)
+        if z != 0 and sp.trigsimp(z) != 0:
+            return False
+    return True
+
+
+def check_zero(name, expr, strong=False):
+    """Assert expr == 0 symbolically AND numerically; record the result.
+    With strong=True, sympy.simplify (then trigsimp) must also return 0."""
+    t_start = time.perf_counter()
     if isinstance(expr, sp.MatrixBase):
         methods = [is_zero(e) for e in expr]
         method = None if None in methods else ", ".join(sorted(set(methods)))
@@ -163,16 +209,21 @@ def check_zero(name, expr):
     else:
         method = is_zero(expr)
         nerr = num_eval(expr)
+        if strong and method not in (None, "trivial", "expand", "simplify", "trigsimp"):
+            method = (method + " + simplify") if simplify_zero(expr) else None
     ok = method is not None and nerr < sp.Float("1e-40")
     CHECKS.append((name, ok, method or "FAILED", nerr))
-    print(("PASS " if ok else "FAIL ") + name + "  [" + str(method) + f", num {float(nerr):.1e}]")
+    print(("PASS " if ok else "FAIL ") + name + "  [" + str(method) + f", num {float(nerr):.1e}]"
+          + f" ({time.perf_counter() - t_start:.2f} s, total {time.perf_counter() - START:.1f} s)")
     return ok
 
 
 def check_nonzero(name, expr):
     """Assert that a printed (paper) form really differs from the derivation."""
+    # a value far from zero at a random point, evaluated to 60 digits, is a
+    # rigorous proof of non-identity; no symbolic simplification is needed.
     nerr = num_eval(expr)
-    ok = nerr > sp.Float("1e-10") and is_zero(expr) is None
+    ok = nerr > sp.Float("1e-10")
     CHECKS.append((name + " (expected to be NON-zero)", ok, "differs" if ok else "FAILED: equal", nerr))
     print(("PASS " if ok else "FAIL ") + name + f" is non-zero [num {float(nerr):.1e}]")
     return ok
@@ -206,6 +257,7 @@ def status(name):
 # ---------------------------------------------------------------------------
 # 1. Geometry
 # ---------------------------------------------------------------------------
+print("== 1. Geometry  (t = %.1f s)" % (time.perf_counter() - START))
 M = m10 + m2
 m1 = m10 - rho * L
 D1 = L * (m2 + rho * L / 2) / M      # distance C -> body 1
@@ -219,7 +271,7 @@ zhat = sp.Matrix([0, 0, 1])
 
 check_zero("|e| = 1", dot(e, e) - 1)
 check_zero("Delta1 + Delta2 = L", D1 + D2 - L)
-cm_sum = m1 * D1 - m2 * D2 + rho * sp.integrate(s - D2, (s, 0, L))
+cm_sum = m1 * D1 - m2 * D2 + rho * int_s(s - D2)
 check_zero("centre of mass: m1*Delta1 - m2*Delta2 + rho*int_0^L (s-Delta2) ds = 0", cm_sum)
 check_zero("Delta (12) = L/2 - Delta1 = (m10-m2-rho L)L/(2M)", Dl - (m10 - m2 - rho * L) * L / (2 * M))
 check_zero("Delta1' (13) = (m2 + rho L)/M L'", sp.diff(D1, L) - (m2 + rho * L) / M)
@@ -241,6 +293,7 @@ rs = r2 + s * e                   # material point at arc distance s from body 2
 # ---------------------------------------------------------------------------
 # 2. Velocities by differentiation in time
 # ---------------------------------------------------------------------------
+print("== 2. Velocities by differentiation in time  (t = %.1f s)" % (time.perf_counter() - START))
 def v_inertial_rel(r_sym):
     """Inertial velocity of a relative position given in the rotating orbital
     frame: d/dt (in the rotating frame) + Omega z x r.  s is held fixed
@@ -290,6 +343,7 @@ check_zero("R_z^T dX1/dt = Omega Rc y + v1 (rotating-frame formula)", to_sym(Rz.
 # ---------------------------------------------------------------------------
 # 3. Angular velocity of the tether frame; eq (11)
 # ---------------------------------------------------------------------------
+print("== 3. Angular velocity of the tether frame; eq (11)  (t = %.1f s)" % (time.perf_counter() - START))
 yt = sp.Matrix([-sp.sin(th) * sp.cos(be), sp.cos(th), -sp.sin(th) * sp.sin(be)])
 zt = sp.Matrix([-sp.sin(be), 0, sp.cos(be)])
 R_ot = sp.Matrix.hstack(e, yt, zt)
@@ -318,14 +372,15 @@ check_zero("|de/dt|^2 = omega_sy^2 + omega_sz^2", dot(edot, edot) - wsq)
 # ---------------------------------------------------------------------------
 # 4. Kinetic energy
 # ---------------------------------------------------------------------------
-P_rel = m1 * v1 + m2 * v2 + rho * vs.applyfunc(lambda c: sp.integrate(sp.expand(c), (s, 0, L)))
+print("== 4. Kinetic energy  (t = %.1f s)" % (time.perf_counter() - START))
+P_rel = m1 * v1 + m2 * v2 + rho * vs.applyfunc(int_s)
 check_zero("total relative momentum P = m1 v1 + m2 v2 + rho int v(s) ds = 0", P_rel)
 
 half = sp.Rational(1, 2)
-T_rel = (half * m1 * dot(v1, v1) + half * m2 * dot(v2, v2)
-         + sp.integrate(sp.expand(half * rho * dot(vs, vs)), (s, 0, L)))
+Tt_mat = int_s(half * rho * dot(vs, vs))            # tether, material velocities
+T_rel = half * m1 * dot(v1, v1) + half * m2 * dot(v2, v2) + Tt_mat
 T_full = (half * m1 * dot(Vc + v1, Vc + v1) + half * m2 * dot(Vc + v2, Vc + v2)
-          + sp.integrate(sp.expand(half * rho * dot(Vc + vs, Vc + vs)), (s, 0, L)))
+          + int_s(half * rho * dot(Vc + vs, Vc + vs)))
 check_zero("T_inertial = M Vc^2/2 + Vc.P + T_rel (identity)", T_full - (half * M * dot(Vc, Vc) + dot(Vc, P_rel) + T_rel))
 check_zero("cross term Vc.P = 0", dot(Vc, P_rel))
 
@@ -336,24 +391,25 @@ Re_der = half * sp.diff(Me, L) * Ld ** 2
 
 T_transl = half * m1 * (sp.diff(D1, L) * Ld) ** 2 + half * m2 * (sp.diff(D2, L) * Ld) ** 2 \
     + half * rho * L * (sp.diff(D2, L) * Ld) ** 2
-J_sum = m1 * D1 ** 2 + m2 * D2 ** 2 + rho * sp.integrate((s - D2) ** 2, (s, 0, L))
+J_sum = m1 * D1 ** 2 + m2 * D2 ** 2 + rho * int_s((s - D2) ** 2)
 check_zero("radial part: m1 Delta1'^2 + (m2 + rho L) Delta2'^2 = M_e L'^2", 2 * T_transl - Me * Ld ** 2)
 check_zero("J_e = m1 Delta1^2 + m2 Delta2^2 + rho int (s-Delta2)^2 ds", J_sum - Je)
 check_zero("J_e = J_bodies + rho L Delta^2 + rho L^3/12 (parallel axes, eq (15))",
            m1 * D1 ** 2 + m2 * D2 ** 2 + rho * L * Dl ** 2 + rho * L ** 3 / 12 - Je)
 T_target = half * Me * Ld ** 2 + half * Je * wsq
-check_zero("T_rel = M_e L'^2/2 + J_e (omega_sy^2 + omega_sz^2)/2", T_rel - T_target)
+check_zero("T_rel = M_e L'^2/2 + J_e (omega_sy^2 + omega_sz^2)/2", T_rel - T_target, strong=True)
 
 # Paper's Koenig construction (7),(8),(14),(15): tether CM at -Delta e,
 # V_t(rel) = -V_r e - Delta de/dt, T_t = rho L V_t^2/2 + J_t(w_y^2+w_z^2)/2
-Tt_mat = sp.integrate(sp.expand(half * rho * dot(vs, vs)), (s, 0, L))
 for Vr_name, Vr in (("Delta2'", sp.diff(D2, L) * Ld), ("Delta1'", sp.diff(D1, L) * Ld)):
     Vt = -Vr * e - Dl * edot
     Tt_paper = half * rho * L * dot(Vt, Vt) + half * rho * L ** 3 / 12 * wsq
     if Vr_name == "Delta2'":
         check_zero("paper (7),(15) with V_r = Delta2' equals the material tether KE", Tt_paper - Tt_mat)
     else:
-        Tt_alt_diff = sp.factor(sp.simplify(Tt_paper - Tt_mat))
+        Tt_alt_diff = sp.factor(half * rho * L * (sp.diff(D1, L) ** 2 - sp.diff(D2, L) ** 2) * Ld ** 2)
+        check_zero("paper's alternative V_r = Delta1': T_t(alt) - T_t = rho L (Delta1'^2 - Delta2'^2)/2",
+                   Tt_paper - Tt_mat - Tt_alt_diff)
         check_nonzero("paper's alternative V_r = Delta1': T_t(alt) - T_t", Tt_alt_diff)
 
 # decomposition T = T2 + T1 + T0 in powers of the rates
@@ -371,10 +427,14 @@ check_zero("T0 = J_e Omega^2 (cos^2 beta + sin^2 theta sin^2 beta)/2", T0 - T0_h
 # ---------------------------------------------------------------------------
 # 5. Potential energy, second order in |r|/R_c
 # ---------------------------------------------------------------------------
+print("== 5. Potential energy, second order in |r|/R_c  (t = %.1f s)" % (time.perf_counter() - START))
 def inv_dist_series(r):
     """1/|Rc xhat + eps r| to O(eps^2)."""
-    d = sp.sqrt((Rc + eps * r[0]) ** 2 + eps ** 2 * (r[1] ** 2 + r[2] ** 2))
-    return sp.expand(sp.series(1 / d, eps, 0, 3).removeO())
+    f = 1 / sp.sqrt((Rc + eps * r[0]) ** 2 + eps ** 2 * (r[1] ** 2 + r[2] ** 2))
+    f1 = sp.diff(f, eps)
+    f2 = sp.diff(f1, eps)
+    c = [f.subs(eps, 0), f1.subs(eps, 0), f2.subs(eps, 0) / 2]   # Taylor coefficients
+    return sp.expand(c[0] + c[1] * eps + c[2] * eps ** 2)
 
 
 ser1 = inv_dist_series(r1)
@@ -382,7 +442,7 @@ ser2 = inv_dist_series(r2)
 sers = inv_dist_series(rs)
 Pi1 = -K * m1 * ser1
 Pi2 = -K * m2 * ser2
-Pit = -K * rho * sp.integrate(sers, (s, 0, L))
+Pit = -K * rho * int_s(sers)
 Pi_eps = sp.expand(Pi1 + Pi2 + Pit)
 Pi_0 = Pi_eps.coeff(eps, 0)
 Pi_1 = Pi_eps.coeff(eps, 1)
@@ -395,7 +455,7 @@ check_zero("second order: Pi_2 = -(K/(2 Rc^3)) J_e (3 cos^2 th cos^2 be - 1)",
            Pi_2 + K / (2 * Rc ** 3) * Je * (3 * cc ** 2 - 1))
 Pi = (Pi_0 + Pi_2).subs(K, Om ** 2 * Rc ** 3)        # Omega^2 = K / Rc^3
 Pi_target = -K * M / Rc - Om ** 2 / 2 * Je * (3 * cc ** 2 - 1)
-check_zero("Pi = -K M/Rc - (Omega^2/2) J_e (3 cos^2 th cos^2 be - 1)", Pi - Pi_target.subs(K, Om ** 2 * Rc ** 3))
+check_zero("Pi = -K M/Rc - (Omega^2/2) J_e (3 cos^2 th cos^2 be - 1)", Pi - Pi_target.subs(K, Om ** 2 * Rc ** 3), strong=True)
 
 # (18) with the 1/Rc factors restored
 Pi1_18 = -K * m1 / Rc * (1 - D1 / Rc * cc + half * (D1 / Rc) ** 2 * (3 * cc ** 2 - 1))
@@ -421,30 +481,47 @@ check_zero("(19) Q_beta = -(3/2) J_e Omega^2 cos^2 th sin 2be",
 # ---------------------------------------------------------------------------
 # 6. Lagrange equations (from the raw T computed from the velocities)
 # ---------------------------------------------------------------------------
+print("== 6. Lagrange equations (from the raw T computed from the velocities)  (t = %.1f s)" % (time.perf_counter() - START))
 Qnp = [-Fn, 0, 0]
+cth, sth = sp.cos(th), sp.sin(th)
+cbe, sbe = sp.cos(be), sp.sin(be)
+s2th, s2be = sp.sin(2 * th), sp.sin(2 * be)
+A_diag = [Me, Je, Je * cth ** 2]
+
+# Route A: the raw T exactly as integrated from the velocities (expanded, not
+# reduced), Lagrange operator applied with the total-derivative operator.
 T_raw = sp.expand(T_rel)
 lag_eqs = []
 for qi, qdi, Qi in zip(Q_, QD, Qnp):
     lhs = ddt(sp.diff(T_raw, qdi)) - sp.diff(T_raw, qi)
     rhs = -sp.diff(Pi, qi) + Qi
     lag_eqs.append(sp.expand(lhs - rhs))
-
-# independent route for the same equations: sympy differentiation of T(L(t),...) w.r.t. Derivative objects
-T_fun = to_fun(T_raw).subs({Ld: Lf.diff(t), thd: thf.diff(t), bed: bef.diff(t)})
-for i, (qf, qdi) in enumerate(zip((Lf, thf, bef), QD)):
-    lhs_f = to_sym(sp.diff(sp.diff(T_fun, qf.diff(t)), t) - sp.diff(T_fun, qf))
-    lhs_s = ddt(sp.diff(T_raw, qdi)) - sp.diff(T_raw, Q_[i])
-    check_zero(f"Lagrange LHS for q{i+1}: functions-of-t route = total-derivative route", lhs_f - lhs_s)
-
 Amat, bvec = sp.linear_eq_to_matrix(lag_eqs, QDD)
-Amat = Amat.applyfunc(sp.simplify)
-check_zero("mass matrix = diag(M_e, J_e, J_e cos^2 theta)", Amat - sp.diag(Me, Je, Je * sp.cos(th) ** 2))
-sol = [sp.simplify(bvec[i] / Amat[i, i]) for i in range(3)]
-sol_L, sol_th, sol_be = sol
+check_zero("route A (raw T): mass matrix = diag(M_e, J_e, J_e cos^2 theta)", Amat - sp.diag(*A_diag))
+sol_raw = [bvec[i] / A_diag[i] for i in range(3)]      # raw (unsimplified) accelerations
 
-cth, sth = sp.cos(th), sp.sin(th)
-cbe, sbe = sp.cos(be), sp.sin(be)
-s2th, s2be = sp.sin(2 * th), sp.sin(2 * be)
+# Route B: T = M_e(L) L'^2/2 + J_e(L)(w_sy^2 + w_sz^2)/2 and
+# Pi = -K M/R_c - Omega^2 J_e(L)(3 cos^2 th cos^2 be - 1)/2 with ABSTRACT
+# functions M_e(L), J_e(L) (the reduced forms proved in sections 4-5), with
+# L, theta, beta as sympy functions of t and sympy's own differentiation with
+# respect to the Derivative objects.
+MeF = sp.Function("M_e")(L)
+JeF = sp.Function("J_e")(L)
+T_gen = half * MeF * Ld ** 2 + half * JeF * wsq
+Pi_gen = -K * M / Rc - Om ** 2 / 2 * JeF * (3 * cc ** 2 - 1)
+qfun = (Lf, thf, bef)
+dq_fun = {Ld: Lf.diff(t), thd: thf.diff(t), bed: bef.diff(t)}
+T_B = to_fun(T_gen).subs(dq_fun)
+Pi_B = to_fun(Pi_gen)
+lag_B = []
+for i, qf in enumerate(qfun):
+    lhs = sp.diff(sp.diff(T_B, qf.diff(t)), t) - sp.diff(T_B, qf)
+    lag_B.append(sp.expand(to_sym(lhs + sp.diff(Pi_B, qf)) - Qnp[i]))
+A_B, b_B = sp.linear_eq_to_matrix(lag_B, QDD)
+check_zero("route B (abstract M_e(L), J_e(L)): mass matrix = diag(M_e, J_e, J_e cos^2 theta)",
+           A_B - sp.diag(MeF, JeF, JeF * cth ** 2))
+gen_sol = [sp.simplify(b_B[i] / [MeF, JeF, JeF * cth ** 2][i]) for i in range(3)]
+
 Re_brief = rho * Ld ** 2 * (m10 - m2 - 2 * rho * L) / (2 * M)
 check_zero("R_e = (1/2) dM_e/dL L'^2 = rho L'^2 (m10 - m2 - 2 rho L)/(2M)", Re_der - Re_brief)
 check_zero("R_e = rho L' dDelta/dt", Re_brief - rho * Ld * sp.diff(Dl, L) * Ld)
@@ -455,17 +532,50 @@ rhs21 = (-2 * ve / Je * L * Ld * (thd + Om * cbe) + half * Om ** 2 * s2th * sbe 
          + 2 * Om * bed * cth ** 2 * sbe - sp.Rational(3, 2) * Om ** 2 * s2th * cbe ** 2)
 rhs22 = (-2 * ve / Je * L * Ld * (bed * cth ** 2 + half * Om * s2th * sbe) + thd * bed * s2th
          - 2 * Om * thd * cth ** 2 * sbe - 2 * Om ** 2 * cth ** 2 * s2be)
-check_zero("(20) L'' (with R_e = rho L'^2 (...)/(2M))", sol_L - rhs20)
-check_zero("(21) theta''", sol_th - rhs21)
-check_zero("(22) cos^2(theta) beta'' (with 1/2 in the bracket and no L^2)", cth ** 2 * sol_be - rhs22)
+check_zero("(20) L'' route A (raw T) (with R_e = rho L'^2 (...)/(2M))", sol_raw[0] - rhs20)
+check_zero("(21) theta'' route A (raw T)", sol_raw[1] - rhs21)
+check_zero("(22) cos^2(theta) beta'' route A (raw T) (with 1/2 in the bracket and no L^2)", cth ** 2 * sol_raw[2] - rhs22)
+Me_s, Je_s, ve_s, Re_s = sp.symbols("M_e J_e v_e R_e", positive=True)
+
+
+def gen_to_explicit(expr):
+    expr = expr.subs({sp.Derivative(JeF, L): sp.diff(Je, L), sp.Derivative(MeF, L): sp.diff(Me, L)})
+    return expr.subs({JeF: Je, MeF: Me})
+
+
+def gen_to_compact(expr):
+    expr = expr.subs({sp.Derivative(JeF, L): 2 * L * ve_s, sp.Derivative(MeF, L): 2 * Re_s / Ld ** 2})
+    return expr.subs({JeF: Je_s, MeF: Me_s})
+
+
+comp_sub = {Me_s: Me, Je_s: Je, ve_s: ve, Re_s: Re_brief}
+# the target forms (20)-(22) written with the compact symbols M_e, J_e, v_e, R_e
+rhs_compact = [None, None, None]
+rhs_compact[0] = (ve_s / Me_s * L * (thd ** 2 + 2 * thd * Om * cbe + bed ** 2 * cth ** 2 - Om ** 2 * cth ** 2 * sbe ** 2
+                                     + Om * bed * sbe * s2th + 3 * Om ** 2 * cth ** 2 * cbe ** 2) - (Fn + Re_s) / Me_s)
+rhs_compact[1] = (-2 * ve_s / Je_s * L * Ld * (thd + Om * cbe) + half * Om ** 2 * s2th * sbe ** 2 - half * bed ** 2 * s2th
+                  + 2 * Om * bed * cth ** 2 * sbe - sp.Rational(3, 2) * Om ** 2 * s2th * cbe ** 2)
+rhs_compact[2] = (-2 * ve_s / Je_s * L * Ld * (bed * cth ** 2 + half * Om * s2th * sbe) + thd * bed * s2th
+                  - 2 * Om * thd * cth ** 2 * sbe - 2 * Om ** 2 * cth ** 2 * s2be)
+for i, (a, b) in enumerate(zip(rhs_compact, (rhs20, rhs21, rhs22))):
+    assert sp.expand(a.subs(comp_sub) - b) == 0  # same printed target, written in the compact symbols
+compact = [sp.collect(sp.expand(sp.trigsimp(gen_to_compact(g))), [Fn, Re_s, ve_s], evaluate=True) for g in gen_sol]
+check_zero("(20) L'' route B (J_e' = 2 L v_e, M_e' L'^2 = 2 R_e)", compact[0] - rhs_compact[0], strong=True)
+check_zero("(21) theta'' route B", compact[1] - rhs_compact[1], strong=True)
+check_zero("(22) cos^2(theta) beta'' route B", cth ** 2 * compact[2] - rhs_compact[2], strong=True)
+for i, r in enumerate((rhs20, rhs21, rhs22 / cth ** 2)):
+    check_zero(f"route B q{i+1}'' with the explicit M_e(L), J_e(L) substituted = (20)-(22)", gen_to_explicit(gen_sol[i]) - r)
+# From here on the verified closed forms are used in place of the (equal) derived solutions.
+sol = [rhs20, rhs21, rhs22 / cth ** 2]
+sol_L, sol_th, sol_be = sol
 
 # printed forms (OCR) for comparison
 Re_printed = rho * L ** 2 * (m10 - m2 - 2 * L * rho) / (2 * M)
 rhs20_printed = rhs20 + (Re_brief - Re_printed) / Me
 rhs22_printed = (-2 * ve / Je * L * Ld * (bed * cth ** 2 + Om * s2th * sbe) + thd * bed * s2th
                  - 2 * Om * thd * cth ** 2 * sbe - 2 * L ** 2 * Om ** 2 * cth ** 2 * s2be)
-diff20_printed = sp.factor(sp.simplify(rhs20_printed - sol_L))
-diff22_printed = sp.simplify(rhs22_printed - cth ** 2 * sol_be)
+diff20_printed = sp.factor(rhs20_printed - rhs20)
+diff22_printed = rhs22_printed - rhs22
 diff22_expected = -ve / Je * L * Ld * Om * s2th * sbe - 2 * (L ** 2 - 1) * Om ** 2 * cth ** 2 * s2be
 check_nonzero("printed (20) with R_e = rho L^2(...)/(2M) minus derived", diff20_printed)
 check_nonzero("printed (22) minus derived", diff22_printed)
@@ -477,57 +587,36 @@ check_zero("symmetry: L'' even under (beta, beta') -> -(beta, beta')", sol_L.sub
 check_zero("symmetry: theta'' even under (beta, beta') -> -(beta, beta')", sol_th.subs(flipb, simultaneous=True) - sol_th)
 check_zero("symmetry: beta'' odd under (beta, beta') -> -(beta, beta')", sol_be.subs(flipb, simultaneous=True) + sol_be)
 
-# generic form with abstract M_e(L), J_e(L) (for display, and as a cross-check)
-MeF = sp.Function("M_e")(L)
-JeF = sp.Function("J_e")(L)
-T_gen = half * MeF * Ld ** 2 + half * JeF * wsq
-Pi_gen = -K * M / Rc - Om ** 2 / 2 * JeF * (3 * cc ** 2 - 1)
-gen_eqs = []
-for qi, qdi, Qi in zip(Q_, QD, Qnp):
-    gen_eqs.append(sp.expand(ddt(sp.diff(T_gen, qdi)) - sp.diff(T_gen, qi) + sp.diff(Pi_gen, qi) - Qi))
-Ag, bg = sp.linear_eq_to_matrix(gen_eqs, QDD)
-gen_sol = [sp.simplify(bg[i] / sp.simplify(Ag[i, i])) for i in range(3)]
-Me_s, Je_s, ve_s, Re_s = sp.symbols("M_e J_e v_e R_e", positive=True)
-
-
-def gen_to_explicit(expr):
-    expr = expr.subs({sp.Derivative(JeF, L): sp.diff(Je, L), sp.Derivative(MeF, L): sp.diff(Me, L)})
-    return expr.subs({JeF: Je, MeF: Me})
-
-
-for i in range(3):
-    check_zero(f"generic-form q{i+1}'' with M_e(L), J_e(L) substituted = raw derivation", gen_to_explicit(gen_sol[i]) - sol[i])
-
-
-def gen_to_compact(expr):
-    expr = expr.subs({sp.Derivative(JeF, L): 2 * L * ve_s, sp.Derivative(MeF, L): 2 * Re_s / Ld ** 2})
-    return expr.subs({JeF: Je_s, MeF: Me_s})
-
-
-compact = [sp.collect(sp.expand(sp.trigsimp(gen_to_compact(g))), [Fn, Re_s, ve_s], evaluate=True) for g in gen_sol]
-comp_sub = {Me_s: Me, Je_s: Je, ve_s: ve, Re_s: Re_brief}
-for i in range(3):
-    check_zero(f"compact q{i+1}'' (symbols M_e, J_e, v_e, R_e) = raw derivation", compact[i].subs(comp_sub) - sol[i])
-
 # ---------------------------------------------------------------------------
 # 7. Jacobi integral
 # ---------------------------------------------------------------------------
+print("== 7. Jacobi integral  (t = %.1f s)" % (time.perf_counter() - START))
 h = sum(qdi * sp.diff(T_target, qdi) for qdi in QD) - T_target + Pi
 check_zero("h = sum q'_i dT/dq'_i - T + Pi = T2 - T0 + Pi", h - (T2_hand - T0_hand + Pi))
-sol_sub = {Ldd: sol_L, thdd: sol_th, bedd: sol_be}
-dhdt = ddt(h).subs(sol_sub)
-check_zero("dh/dt = -F_n L' along solutions", dhdt + Fn * Ld)
+# the same for arbitrary functions M_e(L), J_e(L) (with the generic accelerations)
+h_gen = sum(qdi * sp.diff(T_gen, qdi) for qdi in QD) - T_gen + Pi_gen
+dh_gen = ddt(h_gen).subs({Ldd: gen_sol[0], thdd: gen_sol[1], bedd: gen_sol[2]})
+# at a point the identity is algebraic in the values M_e, M_e', J_e, J_e' -> replace them by symbols
+_Mv, _Mp, _Jv, _Jp = sp.symbols("M_v M_p J_v J_p", positive=True)
+dh_gen = dh_gen.subs({sp.Derivative(JeF, L): _Jp, sp.Derivative(MeF, L): _Mp}).subs({JeF: _Jv, MeF: _Mv})
+check_zero("dh/dt = -F_n L' for arbitrary M_e(L), J_e(L) (generic accelerations)", dh_gen + Fn * Ld, strong=True)
 # printed (22) and printed R_e violate the energy balance
 dh_pr22 = ddt(h).subs({Ldd: sol_L, thdd: sol_th, bedd: rhs22_printed / cth ** 2}) + Fn * Ld
 dh_prRe = ddt(h).subs({Ldd: rhs20_printed, thdd: sol_th, bedd: sol_be}) + Fn * Ld
 check_nonzero("energy balance with printed (22): dh/dt + F_n L'", dh_pr22)
 check_nonzero("energy balance with printed R_e: dh/dt + F_n L'", dh_prRe)
+# residual identity, in the generic symbols (J_e' = 2 L v_e -> v_e = J_p/(2L))
+pr22_gen = (-_Jp / _Jv * Ld * (bed * cth ** 2 + Om * s2th * sbe) + thd * bed * s2th
+            - 2 * Om * thd * cth ** 2 * sbe - 2 * L ** 2 * Om ** 2 * cth ** 2 * s2be)
+gsym = lambda ex: ex.subs({sp.Derivative(JeF, L): _Jp, sp.Derivative(MeF, L): _Mp}).subs({JeF: _Jv, MeF: _Mv})
+dh_gen_pr22 = gsym(ddt(h_gen).subs({Ldd: gen_sol[0], thdd: gen_sol[1], bedd: pr22_gen / cth ** 2})) + Fn * Ld
 check_zero("  ... residual with printed (22) = J_e cos^2 th beta' (beta''_pr - beta'')",
-           dh_pr22 - Je * bed * diff22_printed)
+           dh_gen_pr22 - _Jv * bed * (pr22_gen - cth ** 2 * gsym(gen_sol[2])))
 
 # ---------------------------------------------------------------------------
 # 8. Extra consistency checks
 # ---------------------------------------------------------------------------
+print("== 8. Extra consistency checks  (t = %.1f s)" % (time.perf_counter() - START))
 big = sp.Symbol("mu", positive=True)
 check_zero("limit m10 -> oo: M_e -> m2 + rho L", sp.limit(Me, m10, sp.oo) - (m2 + rho * L))
 check_zero("limit m10 -> oo: v_e -> m2 + rho L/2", sp.limit(ve, m10, sp.oo) - (m2 + rho * L / 2))
@@ -694,7 +783,7 @@ eq("R_e = \\tfrac12\\frac{dM_e}{dL}\\dot L^2 = " + lx(sp.factor(Re_brief)) + " =
 md("The explicit solutions (fully explicit masses) were then compared with the target forms; all differences simplify "
    "to zero:")
 for lab, nm in (("(20)", "(20) L''"), ("(21)", "(21) theta''"), ("(22)", "(22) cos^2(theta) beta''")):
-    md("- %s: %s" % (lab, status(nm)))
+    md("- %s, route A (raw $T$): %s; route B: %s" % (lab, status(nm + " route A"), status(nm + " route B")))
 md()
 md("**Symmetry $\\beta\\to-\\beta$** (with $\\dot\\beta\\to-\\dot\\beta$): $\\ddot L$ and $\\ddot\\theta$ are even, "
    "$\\ddot\\beta$ is odd - verified, so the opposite sign convention for $e_z$ (paper's (11)) yields the same equations "

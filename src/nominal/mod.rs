@@ -160,6 +160,26 @@ impl NominalModel {
         settings: &Settings,
         tension: F,
         events: Events<G>,
+        observer: O,
+    ) -> Result<Outcome, NominalError>
+    where
+        F: Fn(f64, &[f64]) -> f64,
+        G: Fn(f64, &[f64], &mut [f64]),
+        O: FnMut(&StepView<'_>) -> Control,
+    {
+        self.integrate_from(s0, 0.0, span, settings, tension, events, observer)
+    }
+
+    /// As [`Self::integrate`], with the work integral starting at `w0` (J) (for restarts).
+    #[allow(clippy::too_many_arguments)]
+    pub fn integrate_from<F, G, O>(
+        &self,
+        s0: &NominalState,
+        w0: f64,
+        span: (f64, f64),
+        settings: &Settings,
+        tension: F,
+        events: Events<G>,
         mut observer: O,
     ) -> Result<Outcome, NominalError>
     where
@@ -169,7 +189,7 @@ impl NominalModel {
     {
         self.check_state(s0)?;
         let mut y0 = s0.to_array().to_vec();
-        y0.push(0.0);
+        y0.push(w0);
         let l_max = self.sys.max_length();
         let mut bad: Option<(f64, Vec<f64>, &'static str)> = None;
         let out = solver::integrate(

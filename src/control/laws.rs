@@ -1,0 +1,221 @@
+//! Tension laws of the nominal deployment: law (24) with the force limits (26), and the relay law (27).
+//!
+//! A law is piecewise smooth: it has *modes* (for law (24): following the formula, held at F_min, held at
+//! F_max; for (27): before and after t_n), a smooth tension in each mode, and switching functions whose
+//! sign changes end a mode. The nominal program integrates each mode with a smooth right-hand side and
+//! locates every switch as an event ([`crate::control::program`]); no switch is stepped over.
+//!
+//! A user adds a law by implementing [`TensionLaw`].
+
+use crate::nominal::coefficients::v_e;
+use crate::params::{ParamError, SystemParams};
+
+/// A tension law F_n(t, state) with modes and switching functions.
+///
+/// The state has the layout of [`crate::nominal::STATE_LEN`]: `[L, L', theta, theta', beta, beta', W]`.
+pub trait TensionLaw {
+    /// Short name for reports.
+    fn name(&self) -> String;
+    /// Name of mode `mode`.
+    fn mode_name(&self, mode: usize) -> &'static str;
+    /// The mode in force at (t, y), judged from the switching functions' signs.
+    fn initial_mode(&self, t: f64, y: &[f64]) -> usize;
+    /// Tension in `mode` (N); smooth in (t, y) within a mode.
+    fn tension(&self, mode: usize, t: f64, y: &[f64]) -> f64;
+    /// Number of switching functions (the same in every mode).
+    fn switch_count(&self) -> usize;
+    /// Switching functions at (t, y) in `mode`; a sign change of `g[k]` ends the mode.
+    fn switches(&self, mode: usize, t: f64, y: &[f64], g: &mut [f64]);
+    /// The mode entered when switching function `k` changes sign in `mode` at (t, y).
+    fn next_mode(&self, mode: usize, k: usize, t: f64, y: &[f64]) -> usize;
+}
+
+/// Law (24): F_n = v_e Omega^2 [a (L - L_end) + b V / Omega + 3 L_end], with the limits (26):
+/// F_n = F_min while (24) gives less, and (optionally) F_n = F_max while it gives more.
+///
+/// With F_n from (24), the vertical positions theta = 0, pi with L = L_end, L' = 0 are equilibria of
+/// (20)-(22) (the tidal force L v_e 3 Omega^2 balances 3 v_e Omega^2 L_end).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Law24 {
+    /// Gain a (dimensionless).
+    pub a: f64,
+    /// Gain b (dimensionless).
+    pub b: f64,
+    /// End length L_end, m.
+    pub l_end: f64,
+    /// Orbital rate Omega used by the law, rad/s.
+    pub omega: f64,
+    /// The system whose v_e(L) the law uses (eq. 19). For the paper's model this is the deployed system;
+    /// a weightless comparison may use its own (rho = 0) or the weighted one.
+    pub ve_system: SystemParams,
+    /// Lower limit F_min of (26), N (None: no limit).
+    pub f_min: Option<f64>,
+    /// Upper limit F_max of (26), N (None: no limit).
+    pub f_max: Option<f64>,
+}
+
+/// Modes of [`Law24`].
+pub mod law24_mode {
+    /// F_n from formula (24).
+    pub const FORMULA: usize = 0;
+    /// F_n = F_min (formula gives less).
+    pub const AT_MIN: usize = 1;
+    /// F_n = F_max (formula gives more).
+    pub const AT_MAX: usize = 2;
+}
+
+impl Law24 {
+    /// Validate and build: `a` and `b` finite, `l_end > 0` (and within the tether on board of
+    /// `ve_system`), `omega > 0`, `0 < f_min < f_max` where given.
+    pub fn new(
+        a: f64,
+        b: f64,
+        l_end: f64,
+        omega: f64,
+        ve_system: SystemParams,
+        f_min: Option<f64>,
+        f_max: Option<f64>,
+    ) -> Result<Self, ParamError> {
+        crate::params::finite("law.a", a)?;
+        crate::params::finite("law.b", b)?;
+        crate::params::positive("law.L_end", l_end)?;
+        ve_system.check_length("law.L_end", l_end)?;
+        crate::params::positive("omega", omega)?;
+        if let Some(f) = f_min {
+            crate::params::positive("law.F_min", f)?;
+        }
+        if let Some(f) = f_max {
+            crate::params::positive("law.F_max", f)?;
+            if let Some(lo) = f_min {
+                if f <= lo {
+                    return Err(ParamError::new(
+                        "law.F_max",
+                        f,
+                        format!("must be > F_min = {lo} N"),
+                    ));
+                }
+            }
+        }
+        Ok(Self {
+            a,
+            b,
+            l_end,
+            omega,
+            ve_system,
+            f_min,
+            f_max,
+        })
+    }
+
+    /// Formula (24) without limits, N.
+    pub fn formula(&self, y: &[f64]) -> f64 {
+        let om = self.omega;
+        v_e(&self.ve_system, y[0])
+            * om
+            * om
+            * (self.a * (y[0] - self.l_end) + self.b * y[1] / om + 3.0 * self.l_end)
+    }
+}
+
+impl TensionLaw for Law24 {
+    fn name(&self) -> String {
+        format!("law (24), a = {}, b = {}", self.a, self.b)
+    }
+    fn mode_name(&self, mode: usize) -> &'static str {
+        match mode {
+            law24_mode::AT_MIN => "F_min",
+            law24_mode::AT_MAX => "F_max",
+            _ => "law24",
+        }
+    }
+    fn initial_mode(&self, _t: f64, y: &[f64]) -> usize {
+        let f = self.formula(y);
+        match (self.f_min, self.f_max) {
+            (Some(lo), _) if f < lo => law24_mode::AT_MIN,
+            (_, Some(hi)) if f > hi => law24_mode::AT_MAX,
+            _ => law24_mode::FORMULA,
+        }
+    }
+    fn tension(&self, mode: usize, _t: f64, y: &[f64]) -> f64 {
+        match mode {
+            law24_mode::AT_MIN => self.f_min.unwrap_or_else(|| self.formula(y)),
+            law24_mode::AT_MAX => self.f_max.unwrap_or_else(|| self.formula(y)),
+            _ => self.formula(y),
+        }
+    }
+    fn switch_count(&self) -> usize {
+        2
+    }
+    fn switches(&self, _mode: usize, _t: f64, y: &[f64], g: &mut [f64]) {
+        let f = self.formula(y);
+        // absent limits never switch: constant functions
+        g[0] = self.f_min.map_or(1.0, |lo| f - lo);
+        g[1] = self.f_max.map_or(1.0, |hi| hi - f);
+    }
+    fn next_mode(&self, mode: usize, k: usize, _t: f64, _y: &[f64]) -> usize {
+        match (k, mode) {
+            (0, law24_mode::AT_MIN) => law24_mode::FORMULA,
+            (0, _) => law24_mode::AT_MIN,
+            (1, law24_mode::AT_MAX) => law24_mode::FORMULA,
+            (1, _) => law24_mode::AT_MAX,
+            _ => mode,
+        }
+    }
+}
+
+/// Relay law (27): F_n = F_min for t < t_n, F_n = F_max for t >= t_n.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Relay27 {
+    /// Tension before the switch, N.
+    pub f_min: f64,
+    /// Tension after the switch, N.
+    pub f_max: f64,
+    /// Switching time t_n, s (from the start of the deployment).
+    pub t_n: f64,
+}
+
+impl Relay27 {
+    /// Validate and build: `0 < f_min`, `f_max > 0`, `t_n >= 0`, all finite.
+    pub fn new(f_min: f64, f_max: f64, t_n: f64) -> Result<Self, ParamError> {
+        Ok(Self {
+            f_min: crate::params::positive("law.F_min", f_min)?,
+            f_max: crate::params::positive("law.F_max", f_max)?,
+            t_n: crate::params::non_negative("law.t_n", t_n)?,
+        })
+    }
+}
+
+impl TensionLaw for Relay27 {
+    fn name(&self) -> String {
+        format!(
+            "relay law (27), F_min = {} N, F_max = {} N, t_n = {} s",
+            self.f_min, self.f_max, self.t_n
+        )
+    }
+    fn mode_name(&self, mode: usize) -> &'static str {
+        if mode == 0 {
+            "F_min"
+        } else {
+            "F_max"
+        }
+    }
+    fn initial_mode(&self, t: f64, _y: &[f64]) -> usize {
+        usize::from(t >= self.t_n)
+    }
+    fn tension(&self, mode: usize, _t: f64, _y: &[f64]) -> f64 {
+        if mode == 0 {
+            self.f_min
+        } else {
+            self.f_max
+        }
+    }
+    fn switch_count(&self) -> usize {
+        1
+    }
+    fn switches(&self, mode: usize, t: f64, _y: &[f64], g: &mut [f64]) {
+        g[0] = if mode == 0 { t - self.t_n } else { 1.0 };
+    }
+    fn next_mode(&self, _mode: usize, _k: usize, _t: f64, _y: &[f64]) -> usize {
+        1
+    }
+}
