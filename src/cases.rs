@@ -24,6 +24,7 @@ pub const QUANTITIES: &[(&str, &str)] = &[
     ("tether_mass_end_kg", "rho L at the end, kg"),
     ("clamp_release_time_s", "first switch of law (24) from F_min to the formula, s"),
     ("min_rate_m_per_s", "smallest V along the program, m/s"),
+    ("min_rate_first_phase_m_per_s", "smallest V before the first switch of the law (the whole run if none), m/s"),
     ("max_rate_m_per_s", "largest V along the program, m/s"),
     ("max_tension_N", "largest F_n along the program, N"),
     ("comparison_end_rate_m_per_s", "V of the comparison run at the main run's end time, m/s"),
@@ -153,6 +154,9 @@ impl<'a> NominalResult<'a> {
         if let Some(s) = p.switches.iter().find(|s| s.from == "F_min") {
             q.insert("clamp_release_time_s", s.t);
         }
+        let t_switch = p.switches.first().map_or(f64::INFINITY, |s| s.t);
+        let vmin1 = knots.iter().filter(|k| k.t < t_switch).map(|k| k.v()).fold(f64::INFINITY, f64::min);
+        q.insert("min_rate_first_phase_m_per_s", vmin1);
         let (vmin, vmax, _fmin, fmax) = p.extremes();
         q.insert("min_rate_m_per_s", vmin);
         q.insert("max_rate_m_per_s", vmax);

@@ -58,11 +58,11 @@ pub fn series_csv(p: &NominalProgram<'_>, times: &[f64]) -> String {
             pt.f_n,
         ];
         for v in vals {
-            s.push_str(&format!("{v:.12e},"));
+            s.push_str(&format!("{:.12e},", v + 0.0));
         }
         s.push_str(p.law().mode_name(pt.mode));
         for v in b1.iter().chain(b2.iter()).chain(std::iter::once(&y[6])) {
-            s.push_str(&format!(",{v:.12e}"));
+            s.push_str(&format!(",{:.12e}", v + 0.0));
         }
         s.push('\n');
     }

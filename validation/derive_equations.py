@@ -6,9 +6,10 @@ System", section "MODEL FOR CONSTRUCTING NOMINAL PROGRAMS", eqs (1)-(22).
 
 The script derives, from the Lagrangian and without using the paper's closed
 forms, the equations of motion for q = (L, theta, beta), checks every step
-symbolically (sympy.simplify / trigsimp, with a polynomial reduction modulo
-sin^2 + cos^2 = 1 as a fallback) and numerically (random rational points,
-60-digit arithmetic), and writes the step-by-step derivation to
+symbolically (expand; exact normal form modulo sin^2 + cos^2 = 1 with every
+coefficient cancelled; sympy.simplify / trigsimp, which is additionally
+required for the main results) and numerically (random rational points,
+80-digit floats), and writes the step-by-step derivation to
 ``derivation.md`` next to this file.
 
 Only sympy and the standard library are used.  Exit status is non-zero if any
@@ -132,6 +133,55 @@ def trig_poly_zero(expr):
         return False
 
 
+def _trig_symbols(expr):
+    e = sp.sympify(expr).replace(sp.tan, lambda a: sp.sin(a) / sp.cos(a))
+    e = e.replace(sp.cot, lambda a: sp.cos(a) / sp.sin(a))
+    e = sp.expand_trig(sp.expand(e))
+    args = sorted({f.args[0] for f in e.atoms(sp.sin, sp.cos)}, key=sp.default_sort_key)
+    rep, S, C = {}, [], []
+    for k, a in enumerate(args):
+        sa, ca = sp.Symbol(f"_s{k}"), sp.Symbol(f"_c{k}")
+        rep[sp.sin(a)] = sa
+        rep[sp.cos(a)] = ca
+        S.append(sa)
+        C.append(ca)
+    return sp.expand(e.xreplace(rep)), S, C
+
+
+def trig_normal_zero(expr):
+    """Fast exact zero test.  After expand_trig and sin(a)->s_a, cos(a)->c_a,
+    every term is (coefficient free of s, c and the rates) x (monomial).  The
+    ring Q[s, c, 1/c]/(s^2 + c^2 - 1) has the unique normal form A + B s with
+    A, B Laurent polynomials in c, obtained by s^2 -> 1 - c^2; the expression
+    is zero iff the coefficient of every normal-form monomial cancels to 0.
+    Returns True, or None if the expression is outside this class / not zero."""
+    e, S, C = _trig_symbols(expr)
+    if e == 0:
+        return True
+    gens = S + C + [g for g in RATES if e.has(g)]
+    gset = set(gens)
+    acc = {}
+    for term in sp.Add.make_args(e):
+        coeff, gp = term.as_independent(*gens, as_Add=False)
+        poly = sp.Integer(1)
+        for g, k in gp.as_powers_dict().items():
+            if g == 1:
+                continue
+            if g not in gset or not k.is_Integer or (g in S and k < 0):
+                return None
+            if g in S and k >= 2:
+                poly *= g ** (k % 2) * (1 - C[S.index(g)] ** 2) ** (k // 2)
+            else:
+                poly *= g ** k
+        for t2 in sp.Add.make_args(sp.expand(poly)):
+            c2, mono = t2.as_independent(*gens, as_Add=False)
+            acc.setdefault(mono, []).append(coeff * c2)
+    for cs in acc.values():
+        if sp.cancel(sp.Add(*cs)) != 0:
+            return None
+    return True
+
+
 def rand_point(free):
     vals = {}
     for v in free:
@@ -169,6 +219,8 @@ def is_zero(expr):
         return "trivial"
     if sp.expand(expr) == 0:
         return "expand"
+    if trig_normal_zero(expr):
+        return "reduction"
     if trig_poly_zero(expr):
         return "reduction"
     if sp.simplify(expr) == 0:
@@ -411,6 +463,10 @@ for Vr_name, Vr in (("Delta2'", sp.diff(D2, L) * Ld), ("Delta1'", sp.diff(D1, L)
         check_zero("paper's alternative V_r = Delta1': T_t(alt) - T_t = rho L (Delta1'^2 - Delta2'^2)/2",
                    Tt_paper - Tt_mat - Tt_alt_diff)
         check_nonzero("paper's alternative V_r = Delta1': T_t(alt) - T_t", Tt_alt_diff)
+        P_alt_e = m1 * sp.diff(D1, L) - m2 * sp.diff(D2, L) - rho * L * sp.diff(D1, L)  # e-component / L'
+        check_zero("paper's alternative V_r = Delta1': P.e/L' = rho L (m1 - m2 - rho L)/M",
+                   P_alt_e - rho * L * (m1 - m2 - rho * L) / M)
+        check_nonzero("paper's alternative V_r = Delta1': relative momentum P.e", P_alt_e)
 
 # decomposition T = T2 + T1 + T0 in powers of the rates
 T_poly = sp.Poly(sp.expand(T_target.subs({Ld: lam * Ld, thd: lam * thd, bed: lam * bed})), lam)
@@ -483,7 +539,7 @@ check_zero("(19) Q_beta = -(3/2) J_e Omega^2 cos^2 th sin 2be",
 # ---------------------------------------------------------------------------
 print("== 6. Lagrange equations (from the raw T computed from the velocities)  (t = %.1f s)" % (time.perf_counter() - START))
 Qnp = [-Fn, 0, 0]
-cth, sth = sp.cos(th), sp.sin(th)
+cth = sp.cos(th)
 cbe, sbe = sp.cos(be), sp.sin(be)
 s2th, s2be = sp.sin(2 * th), sp.sin(2 * be)
 A_diag = [Me, Je, Je * cth ** 2]
@@ -559,7 +615,9 @@ rhs_compact[2] = (-2 * ve_s / Je_s * L * Ld * (bed * cth ** 2 + half * Om * s2th
                   - 2 * Om * thd * cth ** 2 * sbe - 2 * Om ** 2 * cth ** 2 * s2be)
 for i, (a, b) in enumerate(zip(rhs_compact, (rhs20, rhs21, rhs22))):
     assert sp.expand(a.subs(comp_sub) - b) == 0  # same printed target, written in the compact symbols
-compact = [sp.collect(sp.expand(sp.trigsimp(gen_to_compact(g))), [Fn, Re_s, ve_s], evaluate=True) for g in gen_sol]
+compact = [sp.collect(sp.expand(sp.expand_trig(gen_to_compact(g))), [ve_s, Fn, Re_s], func=sp.factor) for g in gen_sol]
+gen_display = [sp.collect(sp.expand(sp.expand_trig(g)), [sp.Derivative(JeF, L), sp.Derivative(MeF, L), Fn], func=sp.factor)
+               for g in gen_sol]
 check_zero("(20) L'' route B (J_e' = 2 L v_e, M_e' L'^2 = 2 R_e)", compact[0] - rhs_compact[0], strong=True)
 check_zero("(21) theta'' route B", compact[1] - rhs_compact[1], strong=True)
 check_zero("(22) cos^2(theta) beta'' route B", cth ** 2 * compact[2] - rhs_compact[2], strong=True)
@@ -617,7 +675,6 @@ check_zero("  ... residual with printed (22) = J_e cos^2 th beta' (beta''_pr - b
 # 8. Extra consistency checks
 # ---------------------------------------------------------------------------
 print("== 8. Extra consistency checks  (t = %.1f s)" % (time.perf_counter() - START))
-big = sp.Symbol("mu", positive=True)
 check_zero("limit m10 -> oo: M_e -> m2 + rho L", sp.limit(Me, m10, sp.oo) - (m2 + rho * L))
 check_zero("limit m10 -> oo: v_e -> m2 + rho L/2", sp.limit(ve, m10, sp.oo) - (m2 + rho * L / 2))
 check_zero("limit m10 -> oo: J_e -> L^2 (m2 + rho L/3)", sp.limit(Je, m10, sp.oo) - L ** 2 * (m2 + rho * L / 3))
@@ -627,7 +684,6 @@ check_zero("equilibrium theta=beta=0, rates 0, F_n = 3 v_e Omega^2 L (law (24) a
 check_zero("rho -> 0: J_e -> m10 m2 L^2/M, M_e = v_e -> m10 m2/M",
            sp.Matrix([Je.subs(rho, 0) - m10 * m2 * L ** 2 / M, Me.subs(rho, 0) - m10 * m2 / M, ve.subs(rho, 0) - m10 * m2 / M]))
 
-ELAPSED = time.perf_counter() - START
 N_FAIL = sum(1 for c in CHECKS if not c[1])
 
 # ---------------------------------------------------------------------------
@@ -641,13 +697,21 @@ md("Reference: Yu. M. Zabolotnov, *Control of the Deployment of an Orbital Tethe
    "\"Model for constructing nominal programs\", eqs (1)-(22). Paper equation numbers below refer to that text "
    "(OCR copy `/work/shared/paper/000_dcfdf280a28e4276.txt`).")
 md()
-md("Every identity stated below is checked by the script twice: symbolically (`sympy.simplify`, then `trigsimp`, "
-   "then, as a fallback, reduction of the numerator modulo $\\sin^2+\\cos^2-1$), and numerically at four random "
-   "rational points with 60-digit arithmetic. The full list of checks and their status is in section 10.")
+md("Every identity stated below is checked by the script twice. (i) Symbolically: the difference of the two sides is "
+   "shown to be exactly zero by `expand`, or by an exact reduction (after `expand_trig`, $\\sin a\\to s_a$, "
+   "$\\cos a\\to c_a$, the normal form modulo $s_a^2+c_a^2-1$ is computed and every coefficient is `cancel`led; "
+   "a Groebner-basis `reduced` is the fallback), or by `sympy.simplify`/`trigsimp`. For the main results "
+   "($T$, $\\Pi$, (20)-(22) in the abstract-$M_e,J_e$ route, $\\dot h$) `sympy.simplify` of the difference is "
+   "*additionally* required to return 0 (marked \"+ simplify\"). (ii) Numerically: the difference is evaluated at four "
+   "random rational points with 80-digit floats (60 significant digits reported) and must be below $10^{-40}$; "
+   "claimed differences from the printed paper are shown to be non-zero the same way. The full list of checks is in "
+   "section 11.")
 md()
-md("**Result: %d checks, %d failed.** The derivation reproduces (19)-(21) exactly and (20)/(22) after three "
-   "corrections of the printed text (see section 9): $R_e$ contains $\\dot L^2$, not $L^2$; the first bracket of (22) "
-   "contains $\\tfrac12\\Omega\\sin2\\theta\\sin\\beta$; and the last term of (22) has no factor $L^2$." % (len(CHECKS), N_FAIL))
+md("**Result: %d checks, %d failed.** The derivation reproduces (19) and (21) exactly as printed, (20) after "
+   "correcting $R_e$ ($\\dot L^2$, not $L^2$), and (22) after two corrections (first bracket contains "
+   "$\\tfrac12\\Omega\\sin2\\theta\\sin\\beta$, not $\\Omega\\sin2\\theta\\sin\\beta$; last term has no factor "
+   "$L^2$); see section 9. The corrected forms are exactly the target forms (20)-(22) of section 10. The model is "
+   "symmetric under $\\beta\\to-\\beta$, so the opposite sign convention for $e_z$ gives identical equations." % (len(CHECKS), N_FAIL))
 md()
 
 md("## 1. Conventions and geometry")
@@ -771,17 +835,26 @@ md()
 md("## 6. Lagrange equations")
 md()
 md("$\\dfrac{d}{dt}\\dfrac{\\partial T}{\\partial\\dot q_i}-\\dfrac{\\partial T}{\\partial q_i} = -\\dfrac{\\partial\\Pi}{\\partial q_i}+Q_i$ "
-   "was formed from the raw $T$ (as obtained from the velocities in section 2, not from the reduced form) in two ways "
-   "(total-derivative operator on symbols, and sympy differentiation of functions of $t$); both agree. The equations are "
-   "linear in the accelerations with mass matrix")
+   "was formed in two independent ways.\n\n"
+   "- **Route A** uses the raw $T$ exactly as integrated from the velocities of section 2 (expanded, *not* the reduced "
+   "form) together with the $\\Pi$ obtained from the series of section 5, and the total-derivative operator "
+   "$d/dt=\\sum(\\dot q_i\\partial_{q_i}+\\ddot q_i\\partial_{\\dot q_i})$ on symbols.\n"
+   "- **Route B** uses $T=\\tfrac12M_e(L)\\dot L^2+\\tfrac12J_e(L)(\\omega_{sy}^2+\\omega_{sz}^2)$ and "
+   "$\\Pi=-KM/R_c-\\tfrac12\\Omega^2J_e(L)(3\\cos^2\\theta\\cos^2\\beta-1)$ with *abstract* functions $M_e(L)$, "
+   "$J_e(L)$, with $L,\\theta,\\beta$ as sympy functions of $t$ and sympy's differentiation with respect to the "
+   "`Derivative` objects.\n\n"
+   "In both routes the equations are linear in the accelerations with mass matrix")
 eq("A = " + lx(sp.diag(Me_s, Je_s, Je_s * sp.cos(th) ** 2)) + ",")
-md("(verified with the explicit $M_e$, $J_e$). With abstract $M_e(L)$, $J_e(L)$ the solved equations are")
-for name, g in zip(("\\ddot L", "\\ddot\\theta", "\\ddot\\beta"), gen_sol):
-    eq(name + " = " + lx(sp.trigsimp(g)))
-md("and substituting $J_e'=2Lv_e$, $M_e'\\dot L^2=2R_e$:")
+md("(verified). Route B, solved (sympy output, $J_e'=dJ_e/dL$, $M_e'=dM_e/dL$):")
+for name, g in zip(("\\ddot L", "\\ddot\\theta", "\\ddot\\beta"), gen_display):
+    eq(name + " = " + lx(g))
+md("Note the structure: the $J_e'$ terms are $-(J_e'/J_e)\\dot L\\,\\omega_{sz}$ in $\\ddot\\theta$ and "
+   "$-(J_e'/J_e)\\dot L\\,\\omega_{sy}/\\cos\\theta$ in $\\ddot\\beta$ (the rate of change of the angular "
+   "momentum $J_e\\omega$ through the growing inertia), which fixes the factor $\\tfrac12$ in the bracket of (22). "
+   "Substituting $J_e'=2Lv_e$ and $M_e'\\dot L^2=2R_e$ with")
 eq("R_e = \\tfrac12\\frac{dM_e}{dL}\\dot L^2 = " + lx(sp.factor(Re_brief)) + " = \\rho\\dot L\\,\\dot\\Delta .")
-md("The explicit solutions (fully explicit masses) were then compared with the target forms; all differences simplify "
-   "to zero:")
+md("gives the compact forms of section 10. Comparison with the target forms (20)-(22) (route A: fully explicit masses; "
+   "route B: compact symbols, plus a separate check with the explicit $M_e(L)$, $J_e(L)$ substituted):")
 for lab, nm in (("(20)", "(20) L''"), ("(21)", "(21) theta''"), ("(22)", "(22) cos^2(theta) beta''")):
     md("- %s, route A (raw $T$): %s; route B: %s" % (lab, status(nm + " route A"), status(nm + " route B")))
 md()
@@ -798,7 +871,10 @@ md("Since $T$ and $\\Pi$ do not depend on $t$ explicitly,")
 eq("h = \\sum_i \\dot q_i\\frac{\\partial T}{\\partial\\dot q_i}-T+\\Pi = T_2-T_0+\\Pi "
    "= \\tfrac12M_e\\dot L^2+\\tfrac12J_e(\\dot\\theta^2+\\dot\\beta^2\\cos^2\\theta)"
    "-\\tfrac12J_e\\Omega^2(\\cos^2\\beta+\\sin^2\\theta\\sin^2\\beta)-\\frac{KM}{R_c}-\\frac{\\Omega^2}{2}J_e(3\\cos^2\\theta\\cos^2\\beta-1),")
-eq("\\frac{dh}{dt} = \\sum_i Q_i\\dot q_i = -F_n\\dot L\\qquad\\text{(verified by substituting the derived accelerations).}")
+eq("\\frac{dh}{dt} = \\sum_i Q_i\\dot q_i = -F_n\\dot L .")
+md("This was verified by substituting the route-B accelerations into $dh/dt$ for *arbitrary* $M_e(L)$, $J_e(L)$ "
+   "(so in particular for the explicit ones): " + status("dh/dt = -F_n L'") + ". $h$ itself was checked to equal "
+   "$T_2-T_0+\\Pi$ with the explicit $T_2$, $T_0$ of section 4.")
 md("With the printed (22) instead, $\\dot h+F_n\\dot L = J_e\\cos^2\\theta\\,\\dot\\beta\\,(\\ddot\\beta_{\\rm printed}-\\ddot\\beta)\\neq0$; "
    "with the printed $R_e$ the residual is $\\dot L\\,(R_e^{\\rm derived}-R_e^{\\rm printed})\\neq 0$. Both printed forms therefore "
    "violate the energy balance.")
