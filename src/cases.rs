@@ -155,7 +155,11 @@ impl<'a> NominalResult<'a> {
             q.insert("clamp_release_time_s", s.t);
         }
         let t_switch = p.switches.first().map_or(f64::INFINITY, |s| s.t);
-        let vmin1 = knots.iter().filter(|k| k.t < t_switch).map(|k| k.v()).fold(f64::INFINITY, f64::min);
+        let vmin1 = knots
+            .iter()
+            .filter(|k| k.t < t_switch)
+            .map(|k| k.v())
+            .fold(f64::INFINITY, f64::min);
         q.insert("min_rate_first_phase_m_per_s", vmin1);
         let (vmin, vmax, _fmin, fmax) = p.extremes();
         q.insert("min_rate_m_per_s", vmin);

@@ -12,7 +12,12 @@ fn case_path(name: &str) -> String {
 /// Run `case` and compare `quantity` with the paper's value and tolerance from the scenario file.
 fn check(case: &str, quantity: &str) {
     let sc = Scenario::load(std::path::Path::new(&case_path(case))).unwrap();
-    let pv = sc.file.paper.iter().find(|p| p.quantity == quantity).expect("quantity listed in the scenario");
+    let pv = sc
+        .file
+        .paper
+        .iter()
+        .find(|p| p.quantity == quantity)
+        .expect("quantity listed in the scenario");
     let ns = sc.nominal().unwrap();
     let r = NominalResult::run(&ns).unwrap();
     let ours = *r.quantities.get(quantity).expect("quantity computed");
