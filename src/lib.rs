@@ -23,6 +23,7 @@
 
 pub mod cases;
 pub mod control;
+pub mod design;
 pub mod figures;
 pub mod nominal;
 pub mod output;

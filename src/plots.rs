@@ -1532,3 +1532,170 @@ pub fn render_grid(
         Ok(())
     })
 }
+
+/// Joins polylines into one point list for a single [`Series`], separated by `(NaN, NaN)` points.
+///
+/// [`Series`] already breaks its line at any point with a non-finite coordinate (nothing is drawn to
+/// or from it, and it is ignored for the axis ranges), so many polylines, e.g. the pieces of the
+/// iso-lines of one level from [`contour_lines`], can share one series and so one legend entry.
+pub fn join_polylines(polylines: &[Vec<(f64, f64)>]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for (k, line) in polylines.iter().enumerate() {
+        if k > 0 {
+            out.push((f64::NAN, f64::NAN));
+        }
+        out.extend_from_slice(line);
+    }
+    out
+}
+
+/// A polyline in data units.
+pub type Polyline = Vec<(f64, f64)>;
+
+/// The iso-lines of one level: the level and its polylines (see [`contour_lines`]).
+pub type LevelLines = (f64, Vec<Polyline>);
+
+/// An edge of the grid of [`contour_lines`]: horizontal from node (i, j) to (i + 1, j) or vertical
+/// from (i, j) to (i, j + 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum GridEdge {
+    H(usize, usize),
+    V(usize, usize),
+}
+
+/// Iso-lines of a field sampled on a rectilinear grid, by marching squares.
+///
+/// `x` (length nx) and `y` (length ny) are the grid's node coordinates, increasing; `z[j][i]` is the
+/// value at `(x[i], y[j])` (one row per `y`). Returns, for each of `levels` in order, the level and its
+/// iso-lines as polylines of `(x, y)` points: each crossing of a cell edge is placed by linear
+/// interpolation between the edge's two nodes, the segments of neighbouring cells are chained into
+/// polylines, and a closed iso-line ends with its first point repeated.
+///
+/// A node counts as above the level when `z >= level`. A saddle cell (diagonal corners on the same
+/// side) is resolved by the mean of its four corners. Cells with a non-finite corner are skipped, so
+/// a NaN value marks a node where the field is not defined and the iso-lines stop at the edge of the
+/// defined region. Values missing from short rows count as NaN; nothing here panics on a ragged or
+/// empty grid (it just yields fewer lines). Levels that are not finite give no lines.
+pub fn contour_lines(x: &[f64], y: &[f64], z: &[Vec<f64>], levels: &[f64]) -> Vec<LevelLines> {
+    let val = |i: usize, j: usize| -> f64 {
+        z.get(j)
+            .and_then(|row| row.get(i))
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    let (nx, ny) = (x.len(), y.len());
+    levels
+        .iter()
+        .map(|&level| {
+            if !level.is_finite() || nx < 2 || ny < 2 {
+                return (level, Vec::new());
+            }
+            // The crossing point of an edge (the same from both cells that share it).
+            let point = |e: GridEdge| -> (f64, f64) {
+                let ((i0, j0), (i1, j1)) = match e {
+                    GridEdge::H(i, j) => ((i, j), (i + 1, j)),
+                    GridEdge::V(i, j) => ((i, j), (i, j + 1)),
+                };
+                let (za, zb) = (val(i0, j0), val(i1, j1));
+                let s = if zb != za {
+                    ((level - za) / (zb - za)).clamp(0.0, 1.0)
+                } else {
+                    0.5
+                };
+                (x[i0] + s * (x[i1] - x[i0]), y[j0] + s * (y[j1] - y[j0]))
+            };
+            let mut segments: Vec<(GridEdge, GridEdge)> = Vec::new();
+            for j in 0..ny - 1 {
+                for i in 0..nx - 1 {
+                    let c = [val(i, j), val(i + 1, j), val(i + 1, j + 1), val(i, j + 1)];
+                    if c.iter().any(|v| !v.is_finite()) {
+                        continue;
+                    }
+                    let above = c.map(|v| v >= level);
+                    let code = above
+                        .iter()
+                        .enumerate()
+                        .fold(0u8, |acc, (k, &a)| acc | (u8::from(a) << k));
+                    let (b, r, t, l) = (
+                        GridEdge::H(i, j),
+                        GridEdge::V(i + 1, j),
+                        GridEdge::H(i, j + 1),
+                        GridEdge::V(i, j),
+                    );
+                    let centre_above = 0.25 * (c[0] + c[1] + c[2] + c[3]) >= level;
+                    match code {
+                        0 | 15 => {}
+                        5 | 10 => {
+                            // saddle: corners 00 and 11 on one side, 10 and 01 on the other
+                            let isolate_10_01 = (code == 5) == centre_above;
+                            if isolate_10_01 {
+                                segments.push((b, r));
+                                segments.push((t, l));
+                            } else {
+                                segments.push((l, b));
+                                segments.push((r, t));
+                            }
+                        }
+                        _ => {
+                            let crossing: Vec<GridEdge> =
+                                [(b, 0, 1), (r, 1, 2), (t, 3, 2), (l, 0, 3)]
+                                    .iter()
+                                    .filter(|(_, p, q)| above[*p] != above[*q])
+                                    .map(|(e, _, _)| *e)
+                                    .collect();
+                            if let [e0, e1] = crossing[..] {
+                                segments.push((e0, e1));
+                            }
+                        }
+                    }
+                }
+            }
+            (level, chain_segments(&segments, point))
+        })
+        .collect()
+}
+
+/// Chains marching-squares segments that share grid edges into polylines (deterministic: in the
+/// order the segments were produced).
+fn chain_segments(
+    segments: &[(GridEdge, GridEdge)],
+    point: impl Fn(GridEdge) -> (f64, f64),
+) -> Vec<Vec<(f64, f64)>> {
+    let mut at: HashMap<GridEdge, Vec<usize>> = HashMap::new();
+    for (k, (e0, e1)) in segments.iter().enumerate() {
+        at.entry(*e0).or_default().push(k);
+        at.entry(*e1).or_default().push(k);
+    }
+    let mut used = vec![false; segments.len()];
+    let mut lines = Vec::new();
+    // The edge sequence grown from `edge`, leaving segment `from` behind.
+    let walk = |mut edge: GridEdge, mut from: usize, used: &mut Vec<bool>| {
+        let mut edges = Vec::new();
+        while let Some(&next) = at
+            .get(&edge)
+            .and_then(|v| v.iter().find(|&&k| k != from && !used[k]))
+        {
+            used[next] = true;
+            let (e0, e1) = segments[next];
+            edge = if e0 == edge { e1 } else { e0 };
+            edges.push(edge);
+            from = next;
+        }
+        edges
+    };
+    for k in 0..segments.len() {
+        if used[k] {
+            continue;
+        }
+        used[k] = true;
+        let (e0, e1) = segments[k];
+        let forward = walk(e1, k, &mut used);
+        let backward = walk(e0, k, &mut used);
+        let mut edges: Vec<GridEdge> = backward.into_iter().rev().collect();
+        edges.push(e0);
+        edges.push(e1);
+        edges.extend(forward);
+        lines.push(edges.into_iter().map(&point).collect());
+    }
+    lines
+}

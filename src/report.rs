@@ -224,3 +224,165 @@ pub fn scenario_section(
     }
     Ok(s)
 }
+
+/// Markdown section on the design tools for the paper's system: a*, b*, the eigenvalues at the paper's
+/// a = b = 4, and the relay boundary-value problem for F_min beside the paper's F_max, t_n and end time.
+/// Also returns the data of the two design figures: the stability maps and the relay family
+/// (F_max, t_n, end time).
+pub fn design_section(
+    model: &crate::nominal::NominalModel,
+    initial: &crate::nominal::NominalState,
+    l_end: f64,
+    relay_f_min: f64,
+    paper_relay: (f64, f64, f64),
+) -> Result<
+    (
+        String,
+        Vec<crate::design::stability::StabilityMap>,
+        Vec<(f64, f64, f64)>,
+    ),
+    Box<dyn std::error::Error>,
+> {
+    use crate::design::relay::RelayProblem;
+    use crate::design::stability::{
+        b_star, eigenvalues, stability_map, EndStateLaw, Equilibrium, VeInLaw,
+    };
+    let mut s =
+        String::from("## Design tools (issue 4)\n\n### Stability of the end state of law (24)\n\n");
+    let _ = writeln!(
+        s,
+        "Linearisation of (20)-(22) with (24) about theta = 0 (theta = pi gives the same eigenvalues), by automatic \
+         differentiation; checked against the closed-form characteristic polynomial in `tests/val_stability.rs`, \
+         where the paper's four propositions are tested over random parameters. Paper's system, L_end = {:.0} km.\n",
+        l_end * 1e-3
+    );
+    let _ = writeln!(s, "| quantity | paper | ours, v_e(L) in (24) as printed | ours, v_e(L_end) in (24) | verdict |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    let mut maps = Vec::new();
+    let mut cells = Vec::new();
+    for ve in [VeInLaw::Variable, VeInLaw::FrozenAtEnd] {
+        let m = stability_map(model, l_end, ve, 12.0, 60)?;
+        let bs = b_star(model, 4.0, l_end, ve, Equilibrium::ThetaZero)?;
+        let ev = eigenvalues(
+            model,
+            &EndStateLaw::new(model, 4.0, 4.0, l_end, ve)?,
+            Equilibrium::ThetaZero,
+        );
+        cells.push((m.a_star, bs, ev));
+        maps.push(m);
+    }
+    let weightless = crate::nominal::NominalModel::new(
+        crate::params::SystemParams::new(1e9, model.sys.m2(), 0.0)?,
+        model.orbit,
+    );
+    let a_lim = crate::design::stability::a_star(
+        &weightless,
+        l_end,
+        VeInLaw::Variable,
+        Equilibrium::ThetaZero,
+    )?;
+    let _ = writeln!(
+        s,
+        "| a* in the weightless, massive-base limit | 3 | {a_lim:.6} | {a_lim:.6} | agrees |"
+    );
+    let _ = writeln!(
+        s,
+        "| a* for the paper's system | 0 < a* < 3 | {:.6} | {:.6} | **differs** as printed: a* = 3 for every system; the v_e(L_end) reading gives a* < 3 here (ERRATA E11) |",
+        cells[0].0, cells[1].0
+    );
+    let _ = writeln!(
+        s,
+        "| b*(a = 4) | 0 < b* < 4 (b = 4 > b* is required) | {:.6} | {:.6} | agrees |",
+        cells[0].1, cells[1].1
+    );
+    let evs = |ev: &Vec<nalgebra::Complex<f64>>| {
+        ev.iter()
+            .map(|l| format!("{:.4}{:+.4}i", l.re, l.im))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = writeln!(
+        s,
+        "| eigenvalues / Omega at a = b = 4 | - | {} | {} | - |\n",
+        evs(&cells[0].2),
+        evs(&cells[1].2)
+    );
+
+    let p = RelayProblem::new(*model, *initial, relay_f_min, l_end, 20000.0, 1e-10)?;
+    let (pf, pt, pte) = paper_relay;
+    let _ = writeln!(
+        s,
+        "### The relay boundary-value problem, F_min = {relay_f_min} N\n"
+    );
+    let _ = writeln!(s, "| given | paper | ours | verdict |");
+    let _ = writeln!(s, "|---|---|---|---|");
+    let sol = p.solve_t_n(pf)?;
+    let _ = writeln!(
+        s,
+        "| F_max = {pf} N | t_n = {pt} s, end after {:.2} h | t_n = {:.3} s, end after {:.4} h ({:.1} s) | t_n **differs** by {:+.1} s (ERRATA D2); end time agrees |",
+        pte / 3600.0,
+        sol.end.t_n,
+        sol.end.t_end / 3600.0,
+        sol.end.t_end,
+        sol.end.t_n - pt
+    );
+    match p.solve_f_max(pt) {
+        Ok(x) => {
+            let _ = writeln!(
+                s,
+                "| t_n = {pt} s | F_max = {pf} N | F_max = {:.6} N | - |",
+                x.end.f_max
+            );
+        }
+        Err(crate::design::relay::RelayError::NoSolution { nearest, why, .. }) => {
+            let _ = writeln!(
+                s,
+                "| t_n = {pt} s | F_max = {pf} N | no solution: {why}; nearest reachable end state L = {:.1} m at F_max = {:.6} N | **differs** (ERRATA D2) |",
+                nearest.l_end, nearest.f_max
+            );
+        }
+        Err(e) => return Err(e.into()),
+    }
+    let f_lo = p.min_feasible_f_max(relay_f_min * 2.0, relay_f_min * 100.0, 1e-7)?;
+    match p.solve_end_time(pte, (f_lo, relay_f_min * 100.0)) {
+        Ok(x) => {
+            let _ = writeln!(
+                s,
+                "| end time {pte} s | F_max = {pf} N, t_n = {pt} s | F_max = {:.6} N, t_n = {:.3} s | differs by {:+.4} N, {:+.1} s |",
+                x.end.f_max,
+                x.end.t_n,
+                x.end.f_max - pf,
+                x.end.t_n - pt
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(
+                s,
+                "| end time {pte} s | F_max = {pf} N, t_n = {pt} s | {e} | - |"
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nThe smallest F_max with a solution is {f_lo:.6} N: below it the tidal force outgrows the braking and no \
+         switching time stops the deployment at L_end."
+    );
+    let h = 1.0;
+    let (ep, em) = (p.end_state(pf, pt + h)?, p.end_state(pf, pt - h)?);
+    let _ = writeln!(
+        s,
+        "Sensitivity of the end length to t_n at the paper's F_max, t_n: dL_end/dt_n = {:.3} m/s (central difference, +-{h} s); \
+         so 1 km of end length is about {:.0} s of t_n.\n",
+        (ep.l_end - em.l_end) / (2.0 * h),
+        1000.0 / ((ep.l_end - em.l_end) / (2.0 * h))
+    );
+    let grid: Vec<f64> = (0..40)
+        .map(|i| f_lo * (1.0 + 1e-6) + (relay_f_min * 60.0 - f_lo) * (i as f64 / 39.0).powi(2))
+        .collect();
+    let family: Vec<(f64, f64, f64)> = p
+        .family(&grid)
+        .into_iter()
+        .filter_map(|(f, r)| r.ok().map(|x| (f, x.end.t_n, x.end.t_end)))
+        .collect();
+    Ok((s, maps, family))
+}

@@ -17,6 +17,18 @@ struct Cli {
     command: Command,
 }
 
+/// The parameter given to the relay boundary-value problem.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Given {
+    /// F_max (N): find t_n.
+    FMax,
+    /// t_n (s): find F_max.
+    #[value(name = "t-n")]
+    TN,
+    /// The end time (s): find F_max and t_n.
+    EndTime,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run one scenario file: writes a CSV time series (units in the header), the switch events and a
@@ -24,6 +36,45 @@ enum Command {
     Run {
         /// Scenario file (TOML), e.g. paper-cases/law24_fig2.toml.
         scenario: PathBuf,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Linear stability of the end state of law (24) for a scenario (kind = nominal, law = law24): a*, b*
+    /// for the scenario's a, the eigenvalues at its (a, b), for both readings of v_e in (24); writes the
+    /// stability map of the (a, b) plane (PNG) into the output folder.
+    Stability {
+        /// Scenario file with a law24 law.
+        scenario: PathBuf,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Constrained choice of (a, b) of law (24) under the limits (25)-(26) of a law24 scenario.
+    Tune {
+        /// Scenario file with a law24 law.
+        scenario: PathBuf,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Points per axis of the brute-force grid.
+        #[arg(long, default_value_t = 25)]
+        grid: usize,
+        /// Also tune the separation rate V0.
+        #[arg(long)]
+        with_v0: bool,
+    },
+    /// The relay boundary-value problem for a relay27 scenario: given F_min and one of F_max, t_n or the end
+    /// time, find the others so that V = 0 exactly at L_end. Writes the family of solutions (CSV, PNG).
+    RelayBvp {
+        /// Scenario file with a relay27 law (its F_min_N, F_max_N, t_n_s, L_end_km are used).
+        scenario: PathBuf,
+        /// Which parameter is given besides F_min.
+        #[arg(long, value_enum, default_value_t = Given::FMax)]
+        given: Given,
+        /// Its value (N, s or s); default: the scenario's F_max_N or t_n_s.
+        #[arg(long)]
+        value: Option<f64>,
         /// Output folder (default: out/<scenario name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -50,6 +101,37 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match cli.command {
         Command::Run { scenario, out } => run(&scenario, out),
+        Command::Stability { scenario, out } => stability(&scenario, out),
+        Command::Tune {
+            scenario,
+            out,
+            grid,
+            with_v0,
+        } => {
+            let sc = Scenario::load(&scenario);
+            match sc {
+                Err(e) => Err(e.into()),
+                Ok(sc) => {
+                    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+                    tether_deploy::design::tuning::run_tune_command(
+                        &scenario,
+                        &dir,
+                        tether_deploy::design::tuning::TuneOptions {
+                            grid,
+                            with_v0,
+                            ..Default::default()
+                        },
+                    )
+                    .map(|s| println!("{s}"))
+                }
+            }
+        }
+        Command::RelayBvp {
+            scenario,
+            given,
+            value,
+            out,
+        } => relay_bvp(&scenario, given, value, out),
         Command::Reproduce {
             cases,
             figures,
@@ -105,6 +187,120 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<(), AnyError> {
     Ok(())
 }
 
+fn stability(path: &Path, out: Option<PathBuf>) -> Result<(), AnyError> {
+    use tether_deploy::design::stability::*;
+    let sc = Scenario::load(path)?;
+    let ns = sc.nominal()?;
+    let (a, b) = match ns.law_section {
+        tether_deploy::scenario::LawSection::Law24 { a, b, .. } => (a, b),
+        _ => return Err(format!("{}: `stability` needs law.kind = \"law24\"", sc.path).into()),
+    };
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+    let mut maps = Vec::new();
+    for ve in [VeInLaw::Variable, VeInLaw::FrozenAtEnd] {
+        let m = stability_map(&ns.model, ns.l_end, ve, (3.0 * a).max(12.0), 60)?;
+        println!("{ve:?}: a* = {:.9}", m.a_star);
+        match b_star(&ns.model, a, ns.l_end, ve, Equilibrium::ThetaZero) {
+            Ok(bs) => println!("  b*(a = {a}) = {bs:.9}"),
+            Err(e) => println!("  b*(a = {a}): {e}"),
+        }
+        let law = EndStateLaw::new(&ns.model, a, b, ns.l_end, ve)?;
+        for eq in [Equilibrium::ThetaZero, Equilibrium::ThetaPi] {
+            let ev = eigenvalues(&ns.model, &law, eq);
+            let txt: Vec<String> = ev
+                .iter()
+                .map(|l| format!("{:.6}{:+.6}i", l.re, l.im))
+                .collect();
+            println!(
+                "  eigenvalues / Omega at a = {a}, b = {b}, {eq:?}: {}",
+                txt.join(", ")
+            );
+            println!(
+                "  planar motion asymptotically stable: {}",
+                planar_asymptotically_stable(&ns.model, &law, eq)
+            );
+        }
+        maps.push(m);
+    }
+    let f = dir.join("stability_map.png");
+    figures::stability_map(
+        &maps,
+        (a, b),
+        &format!("Stability of the end state of law (24): {}", sc.file.title),
+        &f,
+    )?;
+    println!("wrote {}", f.display());
+    Ok(())
+}
+
+fn relay_bvp(
+    path: &Path,
+    given: Given,
+    value: Option<f64>,
+    out: Option<PathBuf>,
+) -> Result<(), AnyError> {
+    use tether_deploy::design::relay::RelayProblem;
+    let sc = Scenario::load(path)?;
+    let ns = sc.nominal()?;
+    let (f_min, f_max, t_n) = match ns.law_section {
+        tether_deploy::scenario::LawSection::Relay27 {
+            F_min_N,
+            F_max_N,
+            t_n_s,
+            ..
+        } => (F_min_N, F_max_N, t_n_s),
+        _ => return Err(format!("{}: `relay-bvp` needs law.kind = \"relay27\"", sc.path).into()),
+    };
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
+    let p = RelayProblem::new(
+        ns.model,
+        ns.initial,
+        f_min,
+        ns.l_end,
+        ns.spec.t_max,
+        ns.spec.rtol,
+    )?;
+    let f_lo = p.min_feasible_f_max(f_min * 1.5, f_min * 500.0, 1e-7);
+    let sol = match given {
+        Given::FMax => p.solve_t_n(value.unwrap_or(f_max)),
+        Given::TN => p.solve_f_max(value.unwrap_or(t_n)),
+        Given::EndTime => {
+            let t = value.ok_or("--given end-time needs --value (s)")?;
+            let lo = f_lo.as_ref().map_err(|e| e.to_string())?;
+            p.solve_end_time(t, (*lo, f_min * 500.0))
+        }
+    };
+    match &sol {
+        Ok(s) => println!(
+            "solution: F_min = {f_min} N, F_max = {:.9} N, t_n = {:.6} s; V = 0 at t = {:.6} s with L = {:.6} m ({} programs)",
+            s.end.f_max, s.end.t_n, s.end.t_end, s.end.l_end, s.evaluations
+        ),
+        Err(e) => println!("{e}"),
+    }
+    if let Ok(lo) = &f_lo {
+        println!("smallest F_max with a solution: {lo:.9} N");
+        let grid: Vec<f64> = (0..40)
+            .map(|i| lo * (1.0 + 1e-6) + (f_min * 60.0 - lo) * (i as f64 / 39.0).powi(2))
+            .collect();
+        let fam: Vec<(f64, f64, f64)> = p
+            .family(&grid)
+            .into_iter()
+            .filter_map(|(f, r)| r.ok().map(|x| (f, x.end.t_n, x.end.t_end)))
+            .collect();
+        let mut csv = String::from("F_max_N,t_n_s,t_end_s\n");
+        for (f, tn, te) in &fam {
+            csv.push_str(&format!("{f:.12e},{tn:.12e},{te:.12e}\n"));
+        }
+        write_atomic(&dir.join("relay_family.csv"), csv.as_bytes())?;
+        figures::relay_family(&fam, (f_max, t_n, f64::NAN), &dir.join("relay_family.png"))?;
+        println!(
+            "wrote {} and relay_family.png",
+            dir.join("relay_family.csv").display()
+        );
+    }
+    sol.map(|_| ()).map_err(|e| e.into())
+}
+
 fn reproduce(
     cases: &Path,
     figs: &Path,
@@ -156,6 +352,27 @@ fn reproduce(
             }
         }
     }
+    // design tools on the paper's system (law 24 case for the system, relay case for F_min and the paper's values)
+    let law24 = Scenario::load(&cases.join("law24_fig2.toml"))?.nominal()?;
+    let (section, maps, family) = tether_deploy::report::design_section(
+        &law24.model,
+        &law24.initial,
+        law24.l_end,
+        0.02,
+        (0.434, 4730.0, 5400.0),
+    )?;
+    figures::stability_map(
+        &maps,
+        (4.0, 4.0),
+        "Stability of the end state of law (24), paper's system, L_end = 30 km",
+        &figs.join("stability_map.png"),
+    )?;
+    figures::relay_family(
+        &family,
+        (0.434, 4730.0, 5400.0),
+        &figs.join("relay_family.png"),
+    )?;
+    report.push_str(&section);
     write_atomic(&validation.join("REPORT.md"), report.as_bytes())?;
     eprintln!(
         "wrote {} and the figures in {}",
