@@ -22,6 +22,7 @@
 #![warn(missing_docs)]
 
 pub mod cases;
+pub mod chain;
 pub mod control;
 pub mod design;
 pub mod figures;

@@ -11,7 +11,7 @@
 //! dense output to about 100 machine epsilons of t (so about 1e-12 s at t ~ 1e4 s) and the solver is moved
 //! back to that instant before the root is reported.
 
-use diffsol::{NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
+use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
 use thiserror::Error;
 
 /// Failure of an integration, with the time and the state where it happened.
@@ -221,24 +221,11 @@ where
     } = events;
     let n = y0.len();
     let atol = settings.tol.validate(n)?;
-    if !(t_end.is_finite() && t0.is_finite() && t_end > t0) {
-        return Err(SolverError::Setting {
-            field: "t_end",
-            value: t_end,
-            allowed: "must be finite and after t0",
-        });
-    }
-    if let Some(bad) = y0.iter().find(|v| !v.is_finite()) {
-        return Err(SolverError::Setting {
-            field: "y0",
-            value: *bad,
-            allowed: "every component must be finite",
-        });
-    }
+    check_span_and_state(t0, t_end, y0)?;
     let y_init = y0.to_vec();
     let nr = nroots.max(1);
     let roots_ref = &roots;
-    let problem = OdeBuilder::<NalgebraMat<f64>>::new()
+    let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
         .t0(t0)
         .h0(settings.h0)
         .rtol(settings.tol.rtol)
@@ -260,9 +247,134 @@ where
         )
         .build()
         .map_err(|e| fail(t0, y0, e))?;
-    let mut problem = problem;
     problem.ode_options.max_number_timesteps = settings.max_steps;
-    let mut solver = problem.tsit45().map_err(|e| fail(t0, y0, e))?;
+    let solver = problem.tsit45().map_err(|e| fail(t0, y0, e))?;
+    drive(solver, roots_ref, nr, y0, span, &mut observer)
+}
+
+/// Which implicit method [`integrate_implicit`] uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImplicitMethod {
+    /// Variable-order BDF (NDF, as ode15s).
+    Bdf,
+    /// TR-BDF2 (ESDIRK, order 2).
+    TrBdf2,
+    /// ESDIRK34 (order 3).
+    Esdirk34,
+}
+
+/// As [`integrate`], with an implicit method for stiff problems and the Jacobian supplied as a
+/// Jacobian-vector product `jvp(t, y, v, jv)` (diffsol forms the dense Jacobian from it).
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_implicit<F, J, G, O>(
+    rhs: F,
+    jvp: J,
+    events: Events<G>,
+    y0: &[f64],
+    span: (f64, f64),
+    settings: &Settings,
+    method: ImplicitMethod,
+    mut observer: O,
+) -> Result<Outcome, SolverError>
+where
+    F: Fn(f64, &[f64], &mut [f64]),
+    J: Fn(f64, &[f64], &[f64], &mut [f64]),
+    G: Fn(f64, &[f64], &mut [f64]),
+    O: FnMut(&StepView<'_>) -> Control,
+{
+    let (t0, t_end) = span;
+    let Events {
+        roots,
+        count: nroots,
+    } = events;
+    let n = y0.len();
+    let atol = settings.tol.validate(n)?;
+    check_span_and_state(t0, t_end, y0)?;
+    let y_init = y0.to_vec();
+    let nr = nroots.max(1);
+    let roots_ref = &roots;
+    let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
+        .t0(t0)
+        .h0(settings.h0)
+        .rtol(settings.tol.rtol)
+        .atol(atol)
+        .rhs_implicit(
+            |x: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| rhs(t, x, dy),
+            |x: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| jvp(t, x, v, jv),
+        )
+        .root(
+            |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
+                if nroots == 0 {
+                    g[0] = 1.0;
+                } else {
+                    roots_ref(t, x, g)
+                }
+            },
+            nr,
+        )
+        .init(
+            move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init),
+            n,
+        )
+        .build()
+        .map_err(|e| fail(t0, y0, e))?;
+    problem.ode_options.max_number_timesteps = settings.max_steps;
+    match method {
+        ImplicitMethod::Bdf => {
+            let s = problem
+                .bdf::<NalgebraLU<f64>>()
+                .map_err(|e| fail(t0, y0, e))?;
+            drive(s, roots_ref, nr, y0, span, &mut observer)
+        }
+        ImplicitMethod::TrBdf2 => {
+            let s = problem
+                .tr_bdf2::<NalgebraLU<f64>>()
+                .map_err(|e| fail(t0, y0, e))?;
+            drive(s, roots_ref, nr, y0, span, &mut observer)
+        }
+        ImplicitMethod::Esdirk34 => {
+            let s = problem
+                .esdirk34::<NalgebraLU<f64>>()
+                .map_err(|e| fail(t0, y0, e))?;
+            drive(s, roots_ref, nr, y0, span, &mut observer)
+        }
+    }
+}
+
+fn check_span_and_state(t0: f64, t_end: f64, y0: &[f64]) -> Result<(), SolverError> {
+    if !(t_end.is_finite() && t0.is_finite() && t_end > t0) {
+        return Err(SolverError::Setting {
+            field: "t_end",
+            value: t_end,
+            allowed: "must be finite and after t0",
+        });
+    }
+    if let Some(bad) = y0.iter().find(|v| !v.is_finite()) {
+        return Err(SolverError::Setting {
+            field: "y0",
+            value: *bad,
+            allowed: "every component must be finite",
+        });
+    }
+    Ok(())
+}
+
+/// The step loop shared by every method: events, observer, errors with context.
+fn drive<'a, Eqn, S, G, O>(
+    mut solver: S,
+    roots_ref: &G,
+    nr: usize,
+    y0: &[f64],
+    span: (f64, f64),
+    observer: &mut O,
+) -> Result<Outcome, SolverError>
+where
+    Eqn: diffsol::OdeEquations<T = f64, V = diffsol::NalgebraVec<f64>> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+    G: Fn(f64, &[f64], &mut [f64]),
+    O: FnMut(&StepView<'_>) -> Control,
+{
+    let (t0, t_end) = span;
     solver.set_stop_time(t_end).map_err(|e| fail(t0, y0, e))?;
     let mut steps = 0usize;
     let mut t_prev = t0;

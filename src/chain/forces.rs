@@ -1,0 +1,278 @@
+//! Forces of the distributed model: exact central gravity and one-sided Hooke links (28), (30), the
+//! braking mechanism (29), the right-hand side, its analytic Jacobian-vector product, and the invariants.
+//!
+//! Link k joins points k and k+1 with rest length l_k; with d = |r_{k+1} - r_k| its tension is
+//! T_k = c (d / l_k - 1) when d >= l_k and 0 when slack (eq. 30: the link takes no compression), plus the
+//! optional damping eta (d' / l_k) when taut. The elastic energy is c (d - l_k)^2 / (2 l_k) when taut.
+//!
+//! Energy balance with the mechanism releasing (damping off): with E the kinetic energy of the points and
+//! of the mechanism (m_i V_l^2 / 2), plus elastic and gravitational energy,
+//! dE/dt = -F V_l - T_0^2 V_l / (2 c), where the second term is the elastic energy the growing first link
+//! gives up as unstretched rest length is added at the exit. The state carries both integrals
+//! (`W_brake`, `W_rest`), so E + W_brake + W_rest is an invariant of every solution.
+
+use super::{idx_l, Chain, ChainParams};
+
+/// The force of the braking mechanism on the tether, F(t, l, V_l) (N), and its partial derivatives.
+pub trait Brake {
+    /// Brake force F, N (positive: resists the release).
+    fn force(&self, t: f64, l: f64, v: f64) -> f64;
+    /// (dF/dl, dF/dV_l) in N/m and N s/m.
+    fn gradient(&self, t: f64, l: f64, v: f64) -> (f64, f64);
+}
+
+/// A constant brake force (N), for tests and studies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantBrake(pub f64);
+
+impl Brake for ConstantBrake {
+    fn force(&self, _t: f64, _l: f64, _v: f64) -> f64 {
+        self.0
+    }
+    fn gradient(&self, _t: f64, _l: f64, _v: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+}
+
+/// State of the mechanism.
+#[derive(Clone, Copy)]
+pub enum Mechanism<'a> {
+    /// Locked: l and V_l are frozen (no release).
+    Locked,
+    /// Releasing under the brake, eq. (29): m_i dV_l/dt = T_0 - F, dl/dt = V_l.
+    Release(&'a dyn Brake),
+}
+
+/// The model at one dimension: parameters, chain structure and mechanism.
+#[derive(Clone, Copy)]
+pub struct ChainModel<'a> {
+    /// Physical parameters.
+    pub params: &'a ChainParams,
+    /// Masses and rest lengths.
+    pub chain: &'a Chain,
+    /// The mechanism.
+    pub mechanism: Mechanism<'a>,
+}
+
+fn v3(y: &[f64], i: usize) -> [f64; 3] {
+    [y[i], y[i + 1], y[i + 2]]
+}
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Position index of point k.
+fn ir(k: usize) -> usize {
+    6 * k
+}
+/// Velocity index of point k.
+fn iv(k: usize) -> usize {
+    6 * k + 3
+}
+
+impl ChainModel<'_> {
+    /// Elastic tension of link k at the state (N): c (d/l_k - 1) if taut, else 0.
+    pub fn elastic_tension(&self, y: &[f64], k: usize) -> f64 {
+        let l = y[idx_l(self.chain.n())];
+        let rest = self.chain.rest(k, l);
+        let d = norm(sub(v3(y, ir(k + 1)), v3(y, ir(k))));
+        if d >= rest {
+            self.params.stiffness * (d / rest - 1.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// Total tension of link k (elastic plus damping), N.
+    pub fn tension(&self, y: &[f64], k: usize) -> f64 {
+        let l = y[idx_l(self.chain.n())];
+        let rest = self.chain.rest(k, l);
+        let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
+        let d = norm(dr);
+        if d >= rest {
+            let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
+            self.params.stiffness * (d / rest - 1.0)
+                + self.params.damping * dot(dr, dv) / (d * rest)
+        } else {
+            0.0
+        }
+    }
+
+    /// Right-hand side of eqs. (28)-(30) with the mechanism (29), state layout of [`super`].
+    pub fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let n = self.chain.n();
+        let mu = self.params.mu;
+        for k in 0..n {
+            let r = v3(y, ir(k));
+            let rn = norm(r);
+            let g = -mu / (rn * rn * rn);
+            for j in 0..3 {
+                dy[ir(k) + j] = y[iv(k) + j];
+                dy[iv(k) + j] = g * r[j];
+            }
+        }
+        for k in 0..n - 1 {
+            let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
+            let d = norm(dr);
+            let tk = self.tension(y, k);
+            if tk != 0.0 {
+                for j in 0..3 {
+                    let f = tk * dr[j] / d;
+                    dy[iv(k) + j] += f / self.chain.masses[k];
+                    dy[iv(k + 1) + j] -= f / self.chain.masses[k + 1];
+                }
+            }
+        }
+        let il = idx_l(n);
+        match self.mechanism {
+            Mechanism::Locked => dy[il..il + 4].fill(0.0),
+            Mechanism::Release(brake) => {
+                let (l, v) = (y[il], y[il + 1]);
+                let f = brake.force(t, l, v);
+                let t0 = self.tension(y, 0);
+                let t0e = self.elastic_tension(y, 0);
+                dy[il] = v;
+                dy[il + 1] = (t0 - f) / self.params.m_i;
+                dy[il + 2] = f * v;
+                dy[il + 3] = t0e * t0e / (2.0 * self.params.stiffness) * v;
+            }
+        }
+    }
+
+    /// Jacobian-vector product J(t, y) u of [`Self::rhs`], analytic. Slack links contribute nothing (a
+    /// zero stiffness, not a skipped entry: the Jacobian is formed from this product, not probed for a
+    /// pattern).
+    pub fn jvp(&self, t: f64, y: &[f64], u: &[f64], out: &mut [f64]) {
+        let n = self.chain.n();
+        let mu = self.params.mu;
+        let (c, eta) = (self.params.stiffness, self.params.damping);
+        let il = idx_l(n);
+        // l enters the rest length of link 0 in either mode (locked: l is frozen, but still a state)
+        let dl = u[il];
+        for k in 0..n {
+            let r = v3(y, ir(k));
+            let ur = v3(u, ir(k));
+            let rn = norm(r);
+            let rn3 = rn * rn * rn;
+            let rdu = dot(r, ur);
+            for j in 0..3 {
+                out[ir(k) + j] = u[iv(k) + j];
+                // d(-mu r / |r|^3) = -mu (u / |r|^3 - 3 r (r.u) / |r|^5)
+                out[iv(k) + j] = -mu * (ur[j] / rn3 - 3.0 * r[j] * rdu / (rn3 * rn * rn));
+            }
+        }
+        let mut dt0 = 0.0; // variation of the total tension of link 0
+        let mut dt0e = 0.0; // variation of its elastic tension
+        for k in 0..n - 1 {
+            let rest = self.chain.rest(k, y[il]);
+            let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
+            let d = norm(dr);
+            if d < rest {
+                continue;
+            }
+            let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
+            let udr = sub(v3(u, ir(k + 1)), v3(u, ir(k)));
+            let udv = sub(v3(u, iv(k + 1)), v3(u, iv(k)));
+            let drest = if k == 0 { dl } else { 0.0 };
+            // elastic force F = c (1/l - 1/d) dr
+            let a = c * (1.0 / rest - 1.0 / d);
+            let dr_du = dot(dr, udr);
+            let mut df = [0.0; 3];
+            for j in 0..3 {
+                df[j] = a * udr[j] + c * dr[j] * dr_du / (d * d * d)
+                    - c * dr[j] / (rest * rest) * drest;
+            }
+            let s = dot(dr, dv);
+            if eta > 0.0 {
+                // damping force F_d = eta s dr / (d^2 l), s = dr . dv
+                let ds = dot(udr, dv) + dot(dr, udv);
+                let d2 = d * d;
+                for j in 0..3 {
+                    df[j] += eta / rest
+                        * (ds * dr[j] / d2 + s * udr[j] / d2 - 2.0 * s * dr[j] * dr_du / (d2 * d2))
+                        - eta * s * dr[j] / (d2 * rest * rest) * drest;
+                }
+            }
+            for j in 0..3 {
+                out[iv(k) + j] += df[j] / self.chain.masses[k];
+                out[iv(k + 1) + j] -= df[j] / self.chain.masses[k + 1];
+            }
+            if k == 0 {
+                // T_0 = c (d/l - 1) + eta s / (d l)
+                dt0e = c * (dr_du / (d * rest) - d / (rest * rest) * drest);
+                dt0 = dt0e;
+                if eta > 0.0 {
+                    let ds = dot(udr, dv) + dot(dr, udv);
+                    dt0 += eta
+                        * (ds / (d * rest)
+                            - s * dr_du / (d * d * d * rest)
+                            - s / (d * rest * rest) * drest);
+                }
+            }
+        }
+        match self.mechanism {
+            Mechanism::Locked => out[il..il + 4].fill(0.0),
+            Mechanism::Release(brake) => {
+                let (l, v) = (y[il], y[il + 1]);
+                let (du_l, du_v) = (u[il], u[il + 1]);
+                let f = brake.force(t, l, v);
+                let (fl, fv) = brake.gradient(t, l, v);
+                let df = fl * du_l + fv * du_v;
+                let t0e = self.elastic_tension(y, 0);
+                out[il] = du_v;
+                out[il + 1] = (dt0 - df) / self.params.m_i;
+                out[il + 2] = df * v + f * du_v;
+                out[il + 3] = (t0e * dt0e * v + t0e * t0e / 2.0 * du_v) / c;
+            }
+        }
+    }
+
+    /// Total mechanical energy (J): kinetic energy of the points and of the mechanism, elastic energy of
+    /// the taut links, and the exact gravitational energy -K m / |r| of each point.
+    pub fn energy(&self, y: &[f64]) -> f64 {
+        let n = self.chain.n();
+        let mut e = 0.0;
+        for k in 0..n {
+            let v = v3(y, iv(k));
+            e += 0.5 * self.chain.masses[k] * dot(v, v)
+                - self.params.mu * self.chain.masses[k] / norm(v3(y, ir(k)));
+        }
+        let l = y[idx_l(n)];
+        for k in 0..n - 1 {
+            let rest = self.chain.rest(k, l);
+            let d = norm(sub(v3(y, ir(k + 1)), v3(y, ir(k))));
+            if d > rest {
+                e += self.params.stiffness * (d - rest).powi(2) / (2.0 * rest);
+            }
+        }
+        if matches!(self.mechanism, Mechanism::Release(_)) {
+            e += 0.5 * self.params.m_i * y[idx_l(n) + 1].powi(2);
+        }
+        e
+    }
+
+    /// Energy plus the two work integrals of the state: invariant with the mechanism releasing (J).
+    pub fn energy_with_work(&self, y: &[f64]) -> f64 {
+        let il = idx_l(self.chain.n());
+        self.energy(y) + y[il + 2] + y[il + 3]
+    }
+
+    /// Angular momentum about the Earth's centre, sum m r x v (kg m^2/s).
+    pub fn angular_momentum(&self, y: &[f64]) -> [f64; 3] {
+        let mut h = [0.0; 3];
+        for k in 0..self.chain.n() {
+            let (r, v) = (v3(y, ir(k)), v3(y, iv(k)));
+            let m = self.chain.masses[k];
+            h[0] += m * (r[1] * v[2] - r[2] * v[1]);
+            h[1] += m * (r[2] * v[0] - r[0] * v[2]);
+            h[2] += m * (r[0] * v[1] - r[1] * v[0]);
+        }
+        h
+    }
+}

@@ -1,0 +1,288 @@
+//! The distributed model's core: the analytic Jacobian-vector product against finite differences, and the
+//! invariants with the mechanism locked (energy, angular momentum) and releasing (energy balance with the
+//! work of the brake and of the growing first link), each with a negative control.
+
+use tether_deploy::chain::forces::{ChainModel, ConstantBrake, Mechanism};
+use tether_deploy::chain::{idx_l, tolerances, Chain, ChainParams};
+use tether_deploy::params::Earth;
+use tether_deploy::solver::{
+    integrate, integrate_implicit, Control, Events, ImplicitMethod, Settings,
+};
+
+const MU: f64 = Earth::DEFAULT_MU;
+
+/// A chain hanging along the local vertical of a circular orbit of radius `r0`, rotating rigidly with the
+/// orbit, each link stretched by `strain`; points at distances `pos` (m) above r0 along x; a small
+/// out-of-plane and along-track offset makes it 3-D. Returns (chain, state).
+fn hanging(masses: &[f64], pos: &[f64], strain: f64, r0: f64, l_extra: f64) -> (Chain, Vec<f64>) {
+    let n = masses.len();
+    let om = (MU / r0.powi(3)).sqrt();
+    let mut y = vec![0.0; 6 * n + 4];
+    for k in 0..n {
+        let x = r0 + pos[k];
+        let (yy, z) = (3.0 * pos[k] * 1e-2, -2.0 * pos[k] * 1e-2);
+        y[6 * k..6 * k + 3].copy_from_slice(&[x, yy, z]);
+        y[6 * k + 3..6 * k + 6].copy_from_slice(&[-om * yy, om * x, 0.0]);
+    }
+    let d = |k: usize| {
+        let a = &y[6 * k..6 * k + 3];
+        let b = &y[6 * (k + 1)..6 * (k + 1) + 3];
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let rests: Vec<f64> = (0..n - 1).map(|k| d(k) / (1.0 + strain)).collect();
+    let chain = Chain::new(masses.to_vec(), rests[1..].to_vec()).unwrap();
+    y[idx_l(n)] = rests.iter().sum::<f64>() + l_extra;
+    (chain, y)
+}
+
+#[test]
+fn val_chain_jvp_matches_finite_differences() {
+    // Central differences with steps of 1 cm in position (1e-5 m/s in velocity): the link vectors are
+    // differences of ~7e6 m coordinates, known to ~1e-9 m, so the round-off is ~1e-7 of the step; the
+    // truncation error (third derivatives of gravity and of the links) is smaller still. 1e-6 relative
+    // to the product's norm leaves room and catches any missing term (each is >= 1e-4 of the norm
+    // somewhere in these states).
+    let masses = [20.0, 0.2, 0.3, 10.0];
+    let pos = [0.0, -700.0, -1500.0, -2400.0];
+    let brake = ConstantBrake(0.05);
+    for (damping, strain, release) in [
+        (0.0, 1e-4, false),
+        (0.0, 1e-4, true),
+        (3.0, 2e-4, true),
+        (0.0, -1e-4, true),
+    ] {
+        let params = ChainParams::new(MU, 7070.0, damping, 0.3).unwrap();
+        let (chain, mut y) = hanging(&masses, &pos, strain, 7.371e6, 0.0);
+        // stretch rates and a release rate, so damping and mechanism terms are active
+        y[6 + 3] += 0.01;
+        y[18 + 4] -= 0.02;
+        y[idx_l(4) + 1] = 1.7;
+        let mech = if release {
+            Mechanism::Release(&brake)
+        } else {
+            Mechanism::Locked
+        };
+        let model = ChainModel {
+            params: &params,
+            chain: &chain,
+            mechanism: mech,
+        };
+        let nn = y.len();
+        for dir in 0..6 {
+            let u: Vec<f64> = (0..nn)
+                .map(|i| {
+                    (((i * 7 + dir * 13) % 11) as f64 - 5.0) / 5.0
+                        * if i % 6 < 3 { 1.0 } else { 1e-3 }
+                })
+                .collect();
+            let mut jv = vec![0.0; nn];
+            model.jvp(0.0, &y, &u, &mut jv);
+            let h = 1e-2;
+            let (mut yp, mut ym) = (y.clone(), y.clone());
+            for i in 0..nn {
+                yp[i] += h * u[i];
+                ym[i] -= h * u[i];
+            }
+            let (mut fp, mut fm) = (vec![0.0; nn], vec![0.0; nn]);
+            model.rhs(0.0, &yp, &mut fp);
+            model.rhs(0.0, &ym, &mut fm);
+            let fd: Vec<f64> = (0..nn).map(|i| (fp[i] - fm[i]) / (2.0 * h)).collect();
+            let scale = fd.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let err = (0..nn).map(|i| (jv[i] - fd[i]).powi(2)).sum::<f64>().sqrt();
+            assert!(err <= 1e-6 * scale, "damping {damping} strain {strain} release {release} dir {dir}: {err:e} vs {scale:e}");
+        }
+    }
+}
+
+fn drift(
+    model: &ChainModel,
+    y0: &[f64],
+    t_end: f64,
+    rtol: f64,
+    implicit: bool,
+    energy: &dyn Fn(&[f64]) -> f64,
+) -> (f64, f64) {
+    let e0 = energy(y0);
+    let h0 = model.angular_momentum(y0);
+    let hn = (h0[0].powi(2) + h0[1].powi(2) + h0[2].powi(2)).sqrt();
+    let (mut de, mut dh) = (0.0f64, 0.0f64);
+    let settings = Settings {
+        tol: tolerances(rtol, y0, model.chain.n(), e0.abs()),
+        h0: 1e-3,
+        max_steps: 5_000_000,
+    };
+    let obs = |v: &tether_deploy::solver::StepView<'_>| {
+        de = de.max(((energy(v.y) - e0) / e0).abs());
+        let h = model.angular_momentum(v.y);
+        dh = dh.max(
+            ((h[0] - h0[0]).powi(2) + (h[1] - h0[1]).powi(2) + (h[2] - h0[2]).powi(2)).sqrt() / hn,
+        );
+        Control::Continue
+    };
+    if implicit {
+        integrate_implicit(
+            |t, y, dy| model.rhs(t, y, dy),
+            |t, y, u, jv| model.jvp(t, y, u, jv),
+            Events::none(),
+            y0,
+            (0.0, t_end),
+            &settings,
+            ImplicitMethod::Bdf,
+            obs,
+        )
+        .unwrap();
+    } else {
+        integrate(
+            |t, y, dy| model.rhs(t, y, dy),
+            Events::none(),
+            y0,
+            (0.0, t_end),
+            &settings,
+            obs,
+        )
+        .unwrap();
+    }
+    (de, dh)
+}
+
+#[test]
+fn val_invariant_chain_locked_energy_and_angular_momentum() {
+    let params = ChainParams::new(MU, 7070.0, 0.0, 0.3).unwrap();
+    let (chain, y0) = hanging(
+        &[20.0, 0.4, 10.0],
+        &[0.0, -1000.0, -2000.0],
+        1e-5,
+        7.371e6,
+        0.0,
+    );
+    let model = ChainModel {
+        params: &params,
+        chain: &chain,
+        mechanism: Mechanism::Locked,
+    };
+    let period = 2.0 * std::f64::consts::PI * (7.371e6f64.powi(3) / MU).sqrt();
+    let energy = |y: &[f64]| model.energy(y);
+    let (de, dh) = drift(&model, &y0, period, 1e-12, false, &energy);
+    eprintln!("locked, explicit: energy drift {de:e}, angular momentum drift {dh:e}");
+    assert!(de <= 1e-8 && dh <= 1e-8);
+    // the implicit default method (BDF) keeps both to the same bound at the same tolerance
+    let (de_i, dh_i) = drift(&model, &y0, period, 1e-12, true, &energy);
+    eprintln!("locked, BDF: energy drift {de_i:e}, angular momentum drift {dh_i:e}");
+    assert!(de_i <= 1e-8 && dh_i <= 1e-8);
+}
+
+#[test]
+fn val_invariant_chain_negative_control() {
+    // Break Newton's third law in one place (link 0 pulls body 1 but its reaction on point 1 is dropped):
+    // energy and angular momentum then drift by far more than the 1e-8 the test above demands, so that
+    // test can fail.
+    let params = ChainParams::new(MU, 7070.0, 0.0, 0.3).unwrap();
+    let (chain, y0) = hanging(
+        &[20.0, 0.4, 10.0],
+        &[0.0, -1000.0, -2000.0],
+        1e-5,
+        7.371e6,
+        0.0,
+    );
+    let model = ChainModel {
+        params: &params,
+        chain: &chain,
+        mechanism: Mechanism::Locked,
+    };
+    let e0 = model.energy(&y0);
+    let h0 = model.angular_momentum(&y0);
+    let settings = Settings {
+        tol: tolerances(1e-12, &y0, 3, e0.abs()),
+        h0: 1e-3,
+        max_steps: 1_000_000,
+    };
+    let out = integrate(
+        |t, y, dy| {
+            model.rhs(t, y, dy);
+            let t0 = model.tension(y, 0);
+            let dr: Vec<f64> = (0..3).map(|j| y[6 + j] - y[j]).collect();
+            let d = (dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]).sqrt();
+            for j in 0..3 {
+                dy[9 + j] += t0 * dr[j] / d / chain.masses[1];
+            }
+        },
+        Events::none(),
+        &y0,
+        (0.0, 600.0),
+        &settings,
+        |_| Control::Continue,
+    )
+    .unwrap();
+    let de = ((model.energy(&out.y) - e0) / e0).abs();
+    let h = model.angular_momentum(&out.y);
+    let dh = ((h[0] - h0[0]).powi(2) + (h[1] - h0[1]).powi(2) + (h[2] - h0[2]).powi(2)).sqrt()
+        / (h0[0].powi(2) + h0[1].powi(2) + h0[2].powi(2)).sqrt();
+    eprintln!("negative control: energy drift {de:e}, angular momentum drift {dh:e}");
+    assert!(
+        de > 1e-6 || dh > 1e-6,
+        "negative control too small: {de:e}, {dh:e}"
+    );
+}
+
+#[test]
+fn val_invariant_chain_release_energy_balance() {
+    // Releasing under a constant brake with no insertion: E + W_brake + W_rest is constant. E is ~1.6e9 J
+    // (orbital), and the integration at rtol 1e-12 leaves an error of that relative size in it, so the
+    // residual is bounded by 1e-11 |E|; the work of the brake must stand well above it (>= 1000 times),
+    // and leaving it out (negative control) must break the balance by its size.
+    let params = ChainParams::new(MU, 7070.0, 0.0, 0.3).unwrap();
+    let (chain, mut y0) = hanging(
+        &[20.0, 0.4, 10.0],
+        &[0.0, -1000.0, -2000.0],
+        1e-4,
+        7.371e6,
+        0.0,
+    );
+    let n = 3;
+    y0[idx_l(n) + 1] = 2.0; // release rate, m/s
+    let brake = ConstantBrake(0.01);
+    let model = ChainModel {
+        params: &params,
+        chain: &chain,
+        mechanism: Mechanism::Release(&brake),
+    };
+    let e0 = model.energy_with_work(&y0);
+    let settings = Settings {
+        tol: tolerances(1e-12, &y0, n, e0.abs()),
+        h0: 1e-3,
+        max_steps: 2_000_000,
+    };
+    let out = integrate_implicit(
+        |t, y, dy| model.rhs(t, y, dy),
+        |t, y, u, jv| model.jvp(t, y, u, jv),
+        Events::none(),
+        &y0,
+        (0.0, 60.0),
+        &settings,
+        ImplicitMethod::Bdf,
+        |_| Control::Continue,
+    )
+    .unwrap();
+    let il = idx_l(n);
+    let (w_brake, w_rest) = (out.y[il + 2], out.y[il + 3]);
+    let residual = (model.energy_with_work(&out.y) - e0).abs();
+    eprintln!("release: W_brake {w_brake:e} J, W_rest {w_rest:e} J, residual {residual:e} J, released {} m", out.y[il] - y0[il]);
+    assert!(
+        w_brake > 0.1 && out.y[il] > y0[il] + 10.0 && out.y[il + 1] > 0.0,
+        "the mechanism did release"
+    );
+    assert!(
+        residual <= 1e-11 * e0.abs(),
+        "residual {residual:e} vs |E| {:e}",
+        e0.abs()
+    );
+    assert!(
+        w_brake >= 1000.0 * residual,
+        "brake work {w_brake:e} not resolved above the residual {residual:e}"
+    );
+    let without_brake = (model.energy(&out.y) + w_rest - model.energy(&y0)).abs();
+    assert!(
+        without_brake > 0.5 * w_brake,
+        "negative control {without_brake:e}"
+    );
+}
