@@ -225,6 +225,13 @@ pub fn scenario_section(
     Ok(s)
 }
 
+/// The design section's markdown, the stability maps and the relay family (F_max, t_n, end time).
+pub type DesignSection = (
+    String,
+    Vec<crate::design::stability::StabilityMap>,
+    Vec<(f64, f64, f64)>,
+);
+
 /// Markdown section on the design tools for the paper's system: a*, b*, the eigenvalues at the paper's
 /// a = b = 4, and the relay boundary-value problem for F_min beside the paper's F_max, t_n and end time.
 /// Also returns the data of the two design figures: the stability maps and the relay family
@@ -235,14 +242,7 @@ pub fn design_section(
     l_end: f64,
     relay_f_min: f64,
     paper_relay: (f64, f64, f64),
-) -> Result<
-    (
-        String,
-        Vec<crate::design::stability::StabilityMap>,
-        Vec<(f64, f64, f64)>,
-    ),
-    Box<dyn std::error::Error>,
-> {
+) -> Result<DesignSection, Box<dyn std::error::Error>> {
     use crate::design::relay::RelayProblem;
     use crate::design::stability::{
         b_star, eigenvalues, stability_map, EndStateLaw, Equilibrium, VeInLaw,

@@ -2,7 +2,7 @@
 //! invariants with the mechanism locked (energy, angular momentum) and releasing (energy balance with the
 //! work of the brake and of the growing first link), each with a negative control.
 
-use tether_deploy::chain::forces::{ChainModel, ConstantBrake, Mechanism};
+use tether_deploy::chain::forces::{ChainModel, ConstantBrake, Mechanism, Reference};
 use tether_deploy::chain::{idx_l, tolerances, Chain, ChainParams};
 use tether_deploy::params::Earth;
 use tether_deploy::solver::{
@@ -65,6 +65,7 @@ fn val_chain_jvp_matches_finite_differences() {
         let model = ChainModel {
             params: &params,
             chain: &chain,
+            reference: Reference::Absolute,
             mechanism: mech,
         };
         let nn = y.len();
@@ -103,17 +104,17 @@ fn drift(
     energy: &dyn Fn(&[f64]) -> f64,
 ) -> (f64, f64) {
     let e0 = energy(y0);
-    let h0 = model.angular_momentum(y0);
+    let h0 = model.angular_momentum(0.0, y0);
     let hn = (h0[0].powi(2) + h0[1].powi(2) + h0[2].powi(2)).sqrt();
     let (mut de, mut dh) = (0.0f64, 0.0f64);
     let settings = Settings {
-        tol: tolerances(rtol, y0, model.chain.n(), e0.abs()),
+        tol: tolerances(rtol, 7.4e6, 7.5e3, model.chain.n(), e0.abs()),
         h0: 1e-3,
         max_steps: 5_000_000,
     };
     let obs = |v: &tether_deploy::solver::StepView<'_>| {
         de = de.max(((energy(v.y) - e0) / e0).abs());
-        let h = model.angular_momentum(v.y);
+        let h = model.angular_momentum(v.t, v.y);
         dh = dh.max(
             ((h[0] - h0[0]).powi(2) + (h[1] - h0[1]).powi(2) + (h[2] - h0[2]).powi(2)).sqrt() / hn,
         );
@@ -158,10 +159,11 @@ fn val_invariant_chain_locked_energy_and_angular_momentum() {
     let model = ChainModel {
         params: &params,
         chain: &chain,
+        reference: Reference::Absolute,
         mechanism: Mechanism::Locked,
     };
     let period = 2.0 * std::f64::consts::PI * (7.371e6f64.powi(3) / MU).sqrt();
-    let energy = |y: &[f64]| model.energy(y);
+    let energy = |y: &[f64]| model.energy(0.0, y);
     let (de, dh) = drift(&model, &y0, period, 1e-12, false, &energy);
     eprintln!("locked, explicit: energy drift {de:e}, angular momentum drift {dh:e}");
     assert!(de <= 1e-8 && dh <= 1e-8);
@@ -187,12 +189,13 @@ fn val_invariant_chain_negative_control() {
     let model = ChainModel {
         params: &params,
         chain: &chain,
+        reference: Reference::Absolute,
         mechanism: Mechanism::Locked,
     };
-    let e0 = model.energy(&y0);
-    let h0 = model.angular_momentum(&y0);
+    let e0 = model.energy(0.0, &y0);
+    let h0 = model.angular_momentum(0.0, &y0);
     let settings = Settings {
-        tol: tolerances(1e-12, &y0, 3, e0.abs()),
+        tol: tolerances(1e-12, 7.4e6, 7.5e3, 3, e0.abs()),
         h0: 1e-3,
         max_steps: 1_000_000,
     };
@@ -213,8 +216,8 @@ fn val_invariant_chain_negative_control() {
         |_| Control::Continue,
     )
     .unwrap();
-    let de = ((model.energy(&out.y) - e0) / e0).abs();
-    let h = model.angular_momentum(&out.y);
+    let de = ((model.energy(0.0, &out.y) - e0) / e0).abs();
+    let h = model.angular_momentum(0.0, &out.y);
     let dh = ((h[0] - h0[0]).powi(2) + (h[1] - h0[1]).powi(2) + (h[2] - h0[2]).powi(2)).sqrt()
         / (h0[0].powi(2) + h0[1].powi(2) + h0[2].powi(2)).sqrt();
     eprintln!("negative control: energy drift {de:e}, angular momentum drift {dh:e}");
@@ -244,11 +247,12 @@ fn val_invariant_chain_release_energy_balance() {
     let model = ChainModel {
         params: &params,
         chain: &chain,
+        reference: Reference::Absolute,
         mechanism: Mechanism::Release(&brake),
     };
-    let e0 = model.energy_with_work(&y0);
+    let e0 = model.energy_with_work(0.0, &y0);
     let settings = Settings {
-        tol: tolerances(1e-12, &y0, n, e0.abs()),
+        tol: tolerances(1e-12, 7.4e6, 7.5e3, n, e0.abs()),
         h0: 1e-3,
         max_steps: 2_000_000,
     };
@@ -265,7 +269,7 @@ fn val_invariant_chain_release_energy_balance() {
     .unwrap();
     let il = idx_l(n);
     let (w_brake, w_rest) = (out.y[il + 2], out.y[il + 3]);
-    let residual = (model.energy_with_work(&out.y) - e0).abs();
+    let residual = (model.energy_with_work(0.0, &out.y) - e0).abs();
     eprintln!("release: W_brake {w_brake:e} J, W_rest {w_rest:e} J, residual {residual:e} J, released {} m", out.y[il] - y0[il]);
     assert!(
         w_brake > 0.1 && out.y[il] > y0[il] + 10.0 && out.y[il + 1] > 0.0,
@@ -280,9 +284,94 @@ fn val_invariant_chain_release_energy_balance() {
         w_brake >= 1000.0 * residual,
         "brake work {w_brake:e} not resolved above the residual {residual:e}"
     );
-    let without_brake = (model.energy(&out.y) + w_rest - model.energy(&y0)).abs();
+    let without_brake = (model.energy(0.0, &out.y) + w_rest - model.energy(0.0, &y0)).abs();
     assert!(
         without_brake > 0.5 * w_brake,
         "negative control {without_brake:e}"
     );
+}
+
+#[test]
+fn val_chain_relative_coordinates_agree_with_absolute() {
+    // The Encke-type gravity difference equals g(r) - g(r_ref) computed directly (to the latter's
+    // round-off, 1e-16 of g = 7 m/s^2, i.e. ~1e-15 m/s^2, checked at 1e-13), and the locked chain in
+    // relative coordinates conserves energy and angular momentum as in absolute ones.
+    use tether_deploy::chain::forces::gravity_difference;
+    let rr = [7.371e6, 0.0, 0.0];
+    for q in [[100.0, -30.0, 5.0], [-2.5e4, 1.3e4, -7e3], [0.01, 0.0, 0.0]] {
+        let r = [rr[0] + q[0], rr[1] + q[1], rr[2] + q[2]];
+        let g = |p: [f64; 3]| {
+            let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            [
+                -MU * p[0] / n.powi(3),
+                -MU * p[1] / n.powi(3),
+                -MU * p[2] / n.powi(3),
+            ]
+        };
+        let (a, b) = (g(r), g(rr));
+        let d = gravity_difference(MU, rr, q);
+        for j in 0..3 {
+            assert!(
+                (d[j] - (a[j] - b[j])).abs() < 1e-13,
+                "{q:?} {j}: {} vs {}",
+                d[j],
+                a[j] - b[j]
+            );
+        }
+    }
+    let params = ChainParams::new(MU, 7070.0, 0.0, 0.3).unwrap();
+    let (chain, y_abs) = hanging(
+        &[20.0, 0.4, 10.0],
+        &[0.0, -1000.0, -2000.0],
+        1e-5,
+        7.371e6,
+        0.0,
+    );
+    let om = (MU / 7.371e6f64.powi(3)).sqrt();
+    let mut y = y_abs.clone();
+    for k in 0..3 {
+        y[6 * k] -= 7.371e6;
+        y[6 * k + 4] -= om * 7.371e6;
+    }
+    let model = ChainModel {
+        params: &params,
+        chain: &chain,
+        mechanism: Mechanism::Locked,
+        reference: Reference::Circular {
+            radius: 7.371e6,
+            omega: om,
+        },
+    };
+    let abs_model = ChainModel {
+        reference: Reference::Absolute,
+        ..model
+    };
+    assert!((model.energy(0.0, &y) - abs_model.energy(0.0, &y_abs)).abs() < 1e-6);
+    let period = 2.0 * std::f64::consts::PI / om;
+    let e0 = model.energy(0.0, &y);
+    let settings = Settings {
+        tol: tolerances(1e-9, 1e3, 1.0, 3, e0.abs()),
+        h0: 1e-3,
+        max_steps: 5_000_000,
+    };
+    let out = integrate_implicit(
+        |t, y, dy| model.rhs(t, y, dy),
+        |t, y, u, jv| model.jvp(t, y, u, jv),
+        Events::none(),
+        &y,
+        (0.0, period),
+        &settings,
+        ImplicitMethod::Bdf,
+        |_| Control::Continue,
+    )
+    .unwrap();
+    let de = ((model.energy(period, &out.y) - e0) / e0).abs();
+    let (h0, h1) = (
+        model.angular_momentum(0.0, &y),
+        model.angular_momentum(period, &out.y),
+    );
+    let dh = ((h1[0] - h0[0]).powi(2) + (h1[1] - h0[1]).powi(2) + (h1[2] - h0[2]).powi(2)).sqrt()
+        / (h0[0].powi(2) + h0[1].powi(2) + h0[2].powi(2)).sqrt();
+    eprintln!("relative coordinates, BDF rtol 1e-9: energy drift {de:e}, angular momentum drift {dh:e}, steps {}", out.steps);
+    assert!(de <= 1e-8 && dh <= 1e-8);
 }

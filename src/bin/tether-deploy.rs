@@ -373,6 +373,26 @@ fn reproduce(
         &figs.join("relay_family.png"),
     )?;
     report.push_str(&section);
+    // constrained choice of (a, b) under limits of ours (the paper states none)
+    let tuning = validation.join("tuning").join("law24_limits.toml");
+    if tuning.exists() {
+        let summary = tether_deploy::design::tuning::run_tune_command(
+            &tuning,
+            &figs.join("tuning"),
+            tether_deploy::design::tuning::TuneOptions::default(),
+        )?;
+        report.push_str("### Constrained choice of (a, b) (law 24)\n\n");
+        report.push_str(
+            "Scenario `validation/tuning/law24_limits.toml`: the paper's system with limits of ours that bind \
+             (the paper states none): V_min = 0.02 m/s (until 0.95 L_end), V_max = 5 m/s, F_max = 0.6 N, no \
+             retraction; criterion: the deployment time to |L - L_end| <= 60 m and |V| <= 0.01 m/s. Figures: \
+             `figures/tuning/tune_contour.png`, `figures/tuning/tune_contour_zoom.png`; data `figures/tuning/tune.csv`, \
+             `tune.json`. Tests: `tests/val_tuning.rs` (constraints at every step of the tuned program, optimiser \
+             against a 25 x 25 grid).\n\n```text\n",
+        );
+        report.push_str(summary.trim_end());
+        report.push_str("\n```\n");
+    }
     write_atomic(&validation.join("REPORT.md"), report.as_bytes())?;
     eprintln!(
         "wrote {} and the figures in {}",

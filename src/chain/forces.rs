@@ -43,7 +43,45 @@ pub enum Mechanism<'a> {
     Release(&'a dyn Brake),
 }
 
-/// The model at one dimension: parameters, chain structure and mechanism.
+/// The origin of the position and velocity components of the state.
+///
+/// The geocentric inertial frame is kept (non-rotating axes, exact central gravity); with a reference
+/// circular orbit the state holds each point's position and velocity *relative to a point moving on that
+/// orbit*, r = r_ref(t) + q, v = v_ref(t) + w, so that metre-scale stretches of the links are resolved to
+/// the solver's absolute tolerance instead of being lost against the 7e6 m of the orbit radius (with
+/// absolute coordinates a relative tolerance of 1e-7 is 0.7 m of position, far more than a 1 cm stretch).
+/// The gravity difference g(r) - g(r_ref) is computed without cancellation (an Encke-type formula).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Reference {
+    /// Absolute geocentric coordinates.
+    Absolute,
+    /// Relative to the circular orbit of radius `radius` (m) at rate `omega` (rad/s) in the XY plane,
+    /// starting on the X axis at t = 0.
+    Circular {
+        /// Radius, m.
+        radius: f64,
+        /// Rate, rad/s.
+        omega: f64,
+    },
+}
+
+impl Reference {
+    /// Position and velocity of the reference point at time t (m, m/s).
+    pub fn at(&self, t: f64) -> ([f64; 3], [f64; 3]) {
+        match *self {
+            Reference::Absolute => ([0.0; 3], [0.0; 3]),
+            Reference::Circular { radius, omega } => {
+                let (s, c) = (omega * t).sin_cos();
+                (
+                    [radius * c, radius * s, 0.0],
+                    [-radius * omega * s, radius * omega * c, 0.0],
+                )
+            }
+        }
+    }
+}
+
+/// The model at one dimension: parameters, chain structure, mechanism and coordinate origin.
 #[derive(Clone, Copy)]
 pub struct ChainModel<'a> {
     /// Physical parameters.
@@ -52,6 +90,8 @@ pub struct ChainModel<'a> {
     pub chain: &'a Chain,
     /// The mechanism.
     pub mechanism: Mechanism<'a>,
+    /// Origin of the positions and velocities of the state.
+    pub reference: Reference,
 }
 
 fn v3(y: &[f64], i: usize) -> [f64; 3] {
@@ -108,13 +148,13 @@ impl ChainModel<'_> {
     pub fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.chain.n();
         let mu = self.params.mu;
+        let (rr, _) = self.reference.at(t);
         for k in 0..n {
-            let r = v3(y, ir(k));
-            let rn = norm(r);
-            let g = -mu / (rn * rn * rn);
+            let q = v3(y, ir(k));
+            let g = gravity_difference(mu, rr, q);
             for j in 0..3 {
                 dy[ir(k) + j] = y[iv(k) + j];
-                dy[iv(k) + j] = g * r[j];
+                dy[iv(k) + j] = g[j];
             }
         }
         for k in 0..n - 1 {
@@ -155,8 +195,10 @@ impl ChainModel<'_> {
         let il = idx_l(n);
         // l enters the rest length of link 0 in either mode (locked: l is frozen, but still a state)
         let dl = u[il];
+        let (rr, _) = self.reference.at(t);
         for k in 0..n {
-            let r = v3(y, ir(k));
+            let q = v3(y, ir(k));
+            let r = [rr[0] + q[0], rr[1] + q[1], rr[2] + q[2]];
             let ur = v3(u, ir(k));
             let rn = norm(r);
             let rn3 = rn * rn * rn;
@@ -235,13 +277,13 @@ impl ChainModel<'_> {
 
     /// Total mechanical energy (J): kinetic energy of the points and of the mechanism, elastic energy of
     /// the taut links, and the exact gravitational energy -K m / |r| of each point.
-    pub fn energy(&self, y: &[f64]) -> f64 {
+    pub fn energy(&self, t: f64, y: &[f64]) -> f64 {
         let n = self.chain.n();
         let mut e = 0.0;
         for k in 0..n {
-            let v = v3(y, iv(k));
+            let (r, v) = self.absolute(t, y, k);
             e += 0.5 * self.chain.masses[k] * dot(v, v)
-                - self.params.mu * self.chain.masses[k] / norm(v3(y, ir(k)));
+                - self.params.mu * self.chain.masses[k] / norm(r);
         }
         let l = y[idx_l(n)];
         for k in 0..n - 1 {
@@ -258,16 +300,26 @@ impl ChainModel<'_> {
     }
 
     /// Energy plus the two work integrals of the state: invariant with the mechanism releasing (J).
-    pub fn energy_with_work(&self, y: &[f64]) -> f64 {
+    pub fn energy_with_work(&self, t: f64, y: &[f64]) -> f64 {
         let il = idx_l(self.chain.n());
-        self.energy(y) + y[il + 2] + y[il + 3]
+        self.energy(t, y) + y[il + 2] + y[il + 3]
+    }
+
+    /// Absolute position and velocity of point k at time t (m, m/s).
+    pub fn absolute(&self, t: f64, y: &[f64], k: usize) -> ([f64; 3], [f64; 3]) {
+        let (rr, vr) = self.reference.at(t);
+        let (q, w) = (v3(y, ir(k)), v3(y, iv(k)));
+        (
+            [rr[0] + q[0], rr[1] + q[1], rr[2] + q[2]],
+            [vr[0] + w[0], vr[1] + w[1], vr[2] + w[2]],
+        )
     }
 
     /// Angular momentum about the Earth's centre, sum m r x v (kg m^2/s).
-    pub fn angular_momentum(&self, y: &[f64]) -> [f64; 3] {
+    pub fn angular_momentum(&self, t: f64, y: &[f64]) -> [f64; 3] {
         let mut h = [0.0; 3];
         for k in 0..self.chain.n() {
-            let (r, v) = (v3(y, ir(k)), v3(y, iv(k)));
+            let (r, v) = self.absolute(t, y, k);
             let m = self.chain.masses[k];
             h[0] += m * (r[1] * v[2] - r[2] * v[1]);
             h[1] += m * (r[2] * v[0] - r[0] * v[2]);
@@ -275,4 +327,29 @@ impl ChainModel<'_> {
         }
         h
     }
+}
+
+/// Gravitational acceleration at r = r_ref + q minus that at r_ref (m/s^2), without cancellation:
+/// -mu [q / |r|^3 + r_ref (1/|r|^3 - 1/|r_ref|^3)], with |r_ref|^3 - |r|^3 written through
+/// |r_ref|^2 - |r|^2 = -(2 r_ref . q + |q|^2). With r_ref = 0 it is the plain -mu r / |r|^3.
+pub fn gravity_difference(mu: f64, r_ref: [f64; 3], q: [f64; 3]) -> [f64; 3] {
+    let r = [r_ref[0] + q[0], r_ref[1] + q[1], r_ref[2] + q[2]];
+    let rn = norm(r);
+    let rn3 = rn * rn * rn;
+    let big = norm(r_ref);
+    if big == 0.0 {
+        return [-mu * r[0] / rn3, -mu * r[1] / rn3, -mu * r[2] / rn3];
+    }
+    let big3 = big * big * big;
+    // R^2 - |r|^2 and R - |r|, R^3 - |r|^3
+    let d2 = -(2.0 * dot(r_ref, q) + dot(q, q));
+    let d1 = d2 / (big + rn);
+    let d3 = d1 * (big * big + big * rn + rn * rn);
+    // 1/|r|^3 - 1/R^3 = (R^3 - |r|^3) / (|r|^3 R^3)
+    let diff = d3 / (rn3 * big3);
+    [
+        -mu * (q[0] / rn3 + r_ref[0] * diff),
+        -mu * (q[1] / rn3 + r_ref[1] * diff),
+        -mu * (q[2] / rn3 + r_ref[2] * diff),
+    ]
 }

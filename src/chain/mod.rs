@@ -16,6 +16,8 @@
 //! l - (sum of the others): it grows as tether is released (paper, text after eq. 30).
 
 pub mod forces;
+pub mod insertion;
+pub mod simulate;
 
 use crate::params::ParamError;
 
@@ -118,26 +120,25 @@ impl Chain {
     }
 }
 
-/// Error tolerances for a chain state: relative `rtol`, and absolute tolerances `rtol` times the orbit's
-/// scales (the largest |r| for positions and l, the largest |v| for velocities and V_l, `energy_scale`
-/// (J) for the work integrals), so that components that happen to be near zero (an out-of-plane
-/// velocity) do not force tiny steps.
-pub fn tolerances(rtol: f64, y0: &[f64], n: usize, energy_scale: f64) -> crate::solver::Tolerances {
-    let rmax = (0..n)
-        .map(|k| (y0[6 * k].powi(2) + y0[6 * k + 1].powi(2) + y0[6 * k + 2].powi(2)).sqrt())
-        .fold(0.0, f64::max);
-    let vmax = (0..n)
-        .map(|k| (y0[6 * k + 3].powi(2) + y0[6 * k + 4].powi(2) + y0[6 * k + 5].powi(2)).sqrt())
-        .fold(0.0, f64::max)
-        .max(1.0);
+/// Error tolerances for a chain state of `n` points: relative `rtol`, absolute `rtol` times `pos_scale`
+/// (m) for positions and l, `vel_scale` (m/s) for velocities and V_l, and `energy_scale` (J) for the work
+/// integrals. Pick the scales of the quantities to be resolved (with relative coordinates, the segment's
+/// stretch; with absolute ones, the orbit radius), so that components near zero do not force tiny steps.
+pub fn tolerances(
+    rtol: f64,
+    pos_scale: f64,
+    vel_scale: f64,
+    n: usize,
+    energy_scale: f64,
+) -> crate::solver::Tolerances {
     let mut atol = Vec::with_capacity(6 * n + EXTRA);
     for _ in 0..n {
-        atol.extend_from_slice(&[rtol * rmax; 3]);
-        atol.extend_from_slice(&[rtol * vmax; 3]);
+        atol.extend_from_slice(&[rtol * pos_scale; 3]);
+        atol.extend_from_slice(&[rtol * vel_scale; 3]);
     }
     atol.extend_from_slice(&[
-        rtol * rmax,
-        rtol * vmax,
+        rtol * pos_scale,
+        rtol * vel_scale,
         rtol * energy_scale,
         rtol * energy_scale,
     ]);

@@ -34,19 +34,38 @@
 //!   stability analysis of this law ([`crate::design::stability`]) gives a_* = 3 for the law as
 //!   implemented (v_e of the deployed system in F_n), hence the default lower bound just above 3.
 //!
+//! # The landscape
+//!
+//! For the paper's case (and the others tried) the feasible set is a thin curved band in the (a, b) box,
+//! bounded by the stop condition within t_max (a near 3, or b large: slow), by V_max (large a: the tether
+//! runs out fast while (24) stays below F_min) and by the no-retraction condition (small b: an overshoot).
+//! The deployment time is piecewise smooth with jumps: the libration theta couples into L'' through
+//! the tidal term, so the approach to L_end carries ripples, and the instant at which |V| <= delta_V and
+//! |L - L_end| <= delta_l first hold together moves by a fraction of a libration period where a ripple
+//! crosses the tolerance. Along a constraint boundary this makes many local minima; the global one is
+//! typically the corner where V_max meets the no-retraction boundary. Hence starts spread over the box
+//! and a denser start grid than 4 x 4. For the paper's case with V_max = 5 m/s (see
+//! `benches/tuning.rs`): the three best 4 x 4 grid points by penalised cost, unspread, led to a local
+//! minimum of 28258 s at (4.68, 7.21); spread starts from 4 x 4 reach 18715 s at (3.378, 1.742), and the
+//! default 10 x 10 grid 18426 s at (3.3906, 1.7654), the corner.
+//!
 //! # The method
 //!
-//! 1. A coarse grid (default 4 x 4, x 4 in V0 when it is a variable) over the box.
-//! 2. Nelder-Mead ([`argmin`]) from the best grid points (default 3; the best feasible ones, or the least
-//!    infeasible when none is feasible), on the exact (L1) penalty function
+//! 1. A coarse grid ([`OptimizerSettings::start_grid`], default 10 x 10, x 10 in V0 when it is a
+//!    variable) over the box.
+//! 2. Nelder-Mead ([`argmin`]) from the best grid points by penalised cost (default 6 starts, at least 1.5
+//!    grid cells apart, [`OptimizerSettings::start_separation`]), on the exact (L1) penalty function
 //!    phi = J / J_s + mu sum_i max(0, -m_i) / s_i, where m_i are the margins, s_i the limits' own values
 //!    (V0 for the no-retraction margin), J_s the largest criterion on the coarse grid and mu = 10
 //!    ([`OptimizerSettings::penalty`]); for mu above the (scaled) Lagrange multipliers the minimum of phi
 //!    is the constrained minimum, and outside the feasible set phi grows with the violation. Programs that
 //!    reach t_max cost mu (1 + the distance from the end state) more, failed programs more still, and
 //!    points outside the box are evaluated at the nearest point of the box plus mu times the distance.
-//!    The optimiser works in coordinates scaled to [0, 1] on each bound interval.
-//! 3. A polishing Nelder-Mead run from the best feasible point with a small simplex.
+//!    The optimiser works in coordinates scaled to [0, 1] on each bound interval; the initial simplex has
+//!    sides of half a grid cell.
+//! 3. A polishing Nelder-Mead run from the best feasible point with a simplex of 1/20 of a cell.
+//!
+//! About 1200 programs for a two-variable problem (0.4 s for the paper's case at rtol 1e-8).
 //!
 //! The answer is the best *feasible* point evaluated (grid or iterate): the exact penalty's minimiser
 //! lies on the boundary when a constraint binds, where Nelder-Mead's last simplex may straddle it. All of
@@ -228,10 +247,13 @@ impl fmt::Debug for Criterion {
 /// Settings of the multistart Nelder-Mead search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptimizerSettings {
-    /// Points per variable of the coarse start grid (>= 2; default 4).
+    /// Points per variable of the coarse start grid (>= 2; default 10).
     pub start_grid: usize,
-    /// Number of Nelder-Mead starts taken from the best grid points (>= 1; default 3).
+    /// Number of Nelder-Mead starts taken from the best grid points (>= 1; default 6).
     pub starts: usize,
+    /// Smallest distance between two starts, in cells of the start grid (largest coordinate difference;
+    /// finite, >= 0; default 1.5): spreads the starts over the box rather than around one local minimum.
+    pub start_separation: f64,
     /// Iterations per start (>= 1; default 80).
     pub max_iters: u64,
     /// Iterations of the polishing run (default 60; 0: no polish).
@@ -246,8 +268,9 @@ pub struct OptimizerSettings {
 impl Default for OptimizerSettings {
     fn default() -> Self {
         Self {
-            start_grid: 4,
-            starts: 3,
+            start_grid: 10,
+            starts: 6,
+            start_separation: 1.5,
             max_iters: 80,
             polish_iters: 60,
             penalty: 10.0,
@@ -487,6 +510,7 @@ impl TuningProblem {
             ));
         }
         positive("tuning.optimizer.penalty", o.penalty)?;
+        crate::params::non_negative("tuning.optimizer.start_separation", o.start_separation)?;
         crate::params::non_negative("tuning.optimizer.cost_tolerance", o.cost_tolerance)?;
         Ok(())
     }
@@ -1025,12 +1049,8 @@ pub fn tune_with(
         .chain(extra)
         .map(|e| (problem.penalised(e, cf.j_scale), e))
         .collect();
-    cands.sort_by(|x, y| {
-        y.1.feasible()
-            .cmp(&x.1.feasible())
-            .then(x.0.total_cmp(&y.0))
-    });
-    let min_sep = 0.5 / (g - 1) as f64;
+    cands.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let min_sep = o.start_separation / (g - 1) as f64;
     let mut starts_u: Vec<Vec<f64>> = Vec::new();
     for (_, e) in &cands {
         let u = to_u(e);
@@ -1158,68 +1178,6 @@ fn infeasibility<'e>(
         region.push_str(&format!(" (V0 = {} m/s)", problem.initial.l_dot));
     }
     let n_eval = evals.clone().count();
-    // constraints that no evaluated point meets, worst (scaled) shortfall first
-    let mut unmet: Vec<(f64, Constraint, &Margin, &Evaluation)> = Vec::new();
-    for c in Constraint::ALL {
-        let best = evals
-            .clone()
-            .filter_map(|e| e.margin(c).map(|m| (m, e)))
-            .filter(|(m, _)| !m.margin.is_nan())
-            .max_by(|x, y| x.0.margin.total_cmp(&y.0.margin));
-        if let Some((m, e)) = best {
-            if m.margin < 0.0 {
-                unmet.push((-m.margin / problem.scale(c), c, m, e));
-            }
-        }
-    }
-    unmet.sort_by(|x, y| y.0.total_cmp(&x.0));
-    if let Some((_, c, m, e)) = unmet.first() {
-        let (best_word, lim_word) = if c.is_upper() {
-            ("smallest peak", "above")
-        } else {
-            ("largest minimum", "below")
-        };
-        let mut message = format!(
-            "{} = {} {} cannot be met: the {} {} over {} ({} programs) is {:.4} {} at {} (t = {:.1} s), {:.4} {} {} the limit",
-            c.name(),
-            m.limit,
-            c.unit(),
-            best_word,
-            c.quantity(),
-            region,
-            n_eval,
-            m.value,
-            c.unit(),
-            fmt_point(e, with_v0),
-            m.t,
-            -m.margin,
-            c.unit(),
-            lim_word,
-        );
-        if *c == Constraint::VMin {
-            message.push_str(&format!(
-                " (V_min is enforced until L first reaches {} L_end)",
-                problem.v_min_until_fraction
-            ));
-        }
-        for (_, c2, m2, e2) in unmet.iter().skip(1) {
-            message.push_str(&format!(
-                "; {} = {} {} cannot be met either (best {:.4} {} at {})",
-                c2.name(),
-                m2.limit,
-                c2.unit(),
-                m2.value,
-                c2.unit(),
-                fmt_point(e2, with_v0)
-            ));
-        }
-        return TuningError::Infeasible {
-            constraint: c.name().to_string(),
-            shortfall: -m.margin,
-            at: (e.a, e.b, e.v0),
-            message,
-        };
-    }
     let stopped: Vec<&Evaluation> = evals
         .clone()
         .filter(|e| e.outcome == Outcome::Stopped)
@@ -1271,7 +1229,71 @@ fn infeasibility<'e>(
             }
         };
     }
-    // every constraint can be met alone (or with a late stop), not all together
+    // constraints that no evaluated point meets, worst (scaled) shortfall first
+    let mut unmet: Vec<(f64, Constraint, &Margin, &Evaluation)> = Vec::new();
+    for c in Constraint::ALL {
+        let best = stopped
+            .iter()
+            .filter_map(|e| e.margin(c).map(|m| (m, *e)))
+            .filter(|(m, _)| !m.margin.is_nan())
+            .max_by(|x, y| x.0.margin.total_cmp(&y.0.margin));
+        if let Some((m, e)) = best {
+            if m.margin < 0.0 {
+                unmet.push((-m.margin / problem.scale(c), c, m, e));
+            }
+        }
+    }
+    unmet.sort_by(|x, y| y.0.total_cmp(&x.0));
+    if let Some((_, c, m, e)) = unmet.first() {
+        let (best_word, lim_word) = if c.is_upper() {
+            ("smallest peak", "above")
+        } else {
+            ("largest minimum", "below")
+        };
+        let mut message = format!(
+            "{} = {} {} cannot be met: the {} {} over {} (among the {} of {} programs evaluated that meet the \
+             stop condition) is {:.4} {} at {} (t = {:.1} s), {:.4} {} {} the limit",
+            c.name(),
+            m.limit,
+            c.unit(),
+            best_word,
+            c.quantity(),
+            region,
+            stopped.len(),
+            n_eval,
+            m.value,
+            c.unit(),
+            fmt_point(e, with_v0),
+            m.t,
+            -m.margin,
+            c.unit(),
+            lim_word,
+        );
+        if *c == Constraint::VMin {
+            message.push_str(&format!(
+                " (V_min is enforced until L first reaches {} L_end)",
+                problem.v_min_until_fraction
+            ));
+        }
+        for (_, c2, m2, e2) in unmet.iter().skip(1) {
+            message.push_str(&format!(
+                "; {} = {} {} cannot be met either (best {:.4} {} at {})",
+                c2.name(),
+                m2.limit,
+                c2.unit(),
+                m2.value,
+                c2.unit(),
+                fmt_point(e2, with_v0)
+            ));
+        }
+        return TuningError::Infeasible {
+            constraint: c.name().to_string(),
+            shortfall: -m.margin,
+            at: (e.a, e.b, e.v0),
+            message,
+        };
+    }
+    // every constraint can be met alone, not all together
     let (v, e) = stopped
         .iter()
         .map(|e| (problem.violation(e), *e))
@@ -1303,12 +1325,13 @@ fn infeasibility<'e>(
         shortfall: v,
         at: (e.a, e.b, e.v0),
         message: format!(
-            "the constraints cannot be met together (each can be met alone, or only by programs that do not \
-             stop before t_max = {} s) over {} ({} programs): the least violation among the stopped programs \
+            "the constraints cannot be met together over {} (each can be met alone by a program that meets \
+             the stop condition before t_max = {} s; {} programs): the least violation among the {} that stop \
              is at {}: {} (first: {first})",
-            problem.t_max,
             region,
+            problem.t_max,
             n_eval,
+            stopped.len(),
             fmt_point(e, with_v0),
             detail.join(", ")
         ),
@@ -1324,7 +1347,7 @@ pub struct GridResult {
     pub b: Vec<f64>,
     /// The separation rate of every program, m/s.
     pub v0: f64,
-    /// Evaluations, row by row in b: `evals[j * na + i]` is at (a[i], b[j]).
+    /// Evaluations, row by row in b: `evals[j * na + i]` is at `(a[i], b[j])`.
     pub evals: Vec<Evaluation>,
     /// Name of the criterion.
     pub criterion_name: String,
@@ -1337,7 +1360,7 @@ pub struct GridResult {
 }
 
 impl GridResult {
-    /// The evaluation at (a[i], b[j]).
+    /// The evaluation at `(a[i], b[j])`.
     pub fn at(&self, i: usize, j: usize) -> &Evaluation {
         &self.evals[j * self.a.len() + i]
     }
@@ -1457,13 +1480,15 @@ fn nice_levels(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     out
 }
 
-/// Colour ramp for iso-lines, dark blue (small) to orange-brown (large).
+/// Colour ramp for iso-lines: viridis from dark purple (small) to yellow-green (large), without its
+/// palest end (hard to see on white).
 fn ramp(s: f64) -> (u8, u8, u8) {
     let stops = [
-        (0.0, (8.0, 48.0, 107.0)),
-        (0.35, (33.0, 113.0, 181.0)),
-        (0.65, (65.0, 171.0, 93.0)),
-        (1.0, (204.0, 120.0, 0.0)),
+        (0.0, (68.0, 1.0, 84.0)),
+        (0.25, (59.0, 82.0, 139.0)),
+        (0.5, (33.0, 145.0, 140.0)),
+        (0.75, (94.0, 201.0, 98.0)),
+        (1.0, (170.0, 205.0, 30.0)),
     ];
     let s = s.clamp(0.0, 1.0);
     for w in stops.windows(2) {
@@ -1474,13 +1499,16 @@ fn ramp(s: f64) -> (u8, u8, u8) {
             return (mix(c0.0, c1.0), mix(c0.1, c1.1), mix(c0.2, c1.2));
         }
     }
-    (204, 120, 0)
+    (170, 205, 30)
 }
 
-/// Contour figure of a grid: iso-lines of the criterion (marching squares, [`contour_lines`]), the boundary
-/// of each constraint (zero iso-line of its margin), the boundary of the feasible region, the infeasible
-/// grid points (grey crosses), and `optimum` = (a, b) as a marker. Axes "a (dimensionless)" and
-/// "b (dimensionless)"; the legend sits in a margin to the right of the grid. Written as PNG at `path`.
+/// Contour figure of a grid: iso-lines of the criterion (marching squares, [`contour_lines`]; drawn wherever
+/// the program stopped, feasible or not), the boundary of each constraint (zero iso-line of its margin),
+/// the boundary of the feasible region (zero iso-line of the smallest scaled margin, the programs that did
+/// not stop counting as infeasible; a wide grey band under the constraint lines, so that it shows which
+/// constraint bounds the region where), the feasible grid points (plus signs), the grid's box, and
+/// `optimum` = (a, b) as a marker. Axes "a (dimensionless)" and "b (dimensionless)"; the horizontal axis is
+/// extended past the grid to make room for the legend. Written as PNG at `path`.
 pub fn contour_figure(
     grid: &GridResult,
     optimum: (f64, f64),
@@ -1506,7 +1534,7 @@ pub fn contour_figure(
         "b (dimensionless)",
     )
     .size(1300, 900)
-    .x_range(a_lo, a_hi + 0.42 * (a_hi - a_lo))
+    .x_range(a_lo, a_hi + 0.36 * (a_hi - a_lo))
     .y_range(b_lo, b_hi)
     .legend(LegendPos::UpperRight);
     // iso-lines of the criterion
@@ -1514,7 +1542,7 @@ pub fn contour_figure(
         finite.iter().copied().reduce(f64::min),
         finite.iter().copied().reduce(f64::max),
     ) {
-        let levels = nice_levels(lo, hi, 8);
+        let levels = nice_levels(lo, hi, 10);
         let nl = levels.len().max(2) - 1;
         for (k, (level, lines)) in contour_lines(&grid.a, &grid.b, &z, &levels)
             .into_iter()
@@ -1537,29 +1565,75 @@ pub fn contour_figure(
             );
         }
     }
-    // infeasible grid points: small grey crosses
-    let (da, db) = grid.cell();
-    let (ha, hb) = (0.18 * da, 0.18 * db);
-    let mut crosses = Vec::new();
-    for e in grid.evals.iter().filter(|e| !e.feasible()) {
-        if !crosses.is_empty() {
-            crosses.push((f64::NAN, f64::NAN));
-        }
-        crosses.extend([(e.a - ha, e.b - hb), (e.a + ha, e.b + hb)]);
-        crosses.push((f64::NAN, f64::NAN));
-        crosses.extend([(e.a - ha, e.b + hb), (e.a + ha, e.b - hb)]);
-    }
-    if !crosses.is_empty() {
+    // boundary of the feasible region: zero iso-line of the smallest scaled margin (-1 where the program
+    // did not stop)
+    let scale: Vec<(Constraint, f64)> = grid
+        .limits
+        .iter()
+        .map(|(c, v)| (*c, if *v > 0.0 { *v } else { grid.v0 }))
+        .collect();
+    let feas = grid.field(|e| match e.outcome {
+        Outcome::Stopped => e
+            .margins
+            .iter()
+            .map(|m| {
+                let s = scale
+                    .iter()
+                    .find(|(c, _)| *c == m.constraint)
+                    .map_or(1.0, |(_, s)| *s);
+                (m.margin / s).clamp(-1.0, 1.0)
+            })
+            .fold(1.0, f64::min),
+        _ => -1.0,
+    });
+    let lines: Vec<Vec<(f64, f64)>> = contour_lines(&grid.a, &grid.b, &feas, &[0.0])
+        .into_iter()
+        .flat_map(|(_, l)| l)
+        .collect();
+    if !lines.is_empty() {
         fig = fig.series(
-            Series::new("infeasible grid point", crosses)
-                .color(150, 150, 150)
+            Series::new("feasible region boundary", join_polylines(&lines))
+                .color(175, 175, 175)
+                .width(9),
+        );
+    }
+    // the grid's box (no legend entry) and the feasible grid points (small black plus signs)
+    fig = fig.series(
+        Series::new(
+            "",
+            [
+                (a_lo, b_lo),
+                (a_hi, b_lo),
+                (a_hi, b_hi),
+                (a_lo, b_hi),
+                (a_lo, b_lo),
+            ],
+        )
+        .color(120, 120, 120)
+        .width(1),
+    );
+    let (da, db) = grid.cell();
+    let (ha, hb) = (0.16 * da, 0.16 * db);
+    let mut plus = Vec::new();
+    for e in grid.evals.iter().filter(|e| e.feasible()) {
+        if !plus.is_empty() {
+            plus.push((f64::NAN, f64::NAN));
+        }
+        plus.extend([(e.a - ha, e.b), (e.a + ha, e.b)]);
+        plus.push((f64::NAN, f64::NAN));
+        plus.extend([(e.a, e.b - hb), (e.a, e.b + hb)]);
+    }
+    if !plus.is_empty() {
+        fig = fig.series(
+            Series::new("feasible grid point", plus)
+                .color(0, 0, 0)
                 .width(1),
         );
     }
     // constraint boundaries
     let styles = [
         (Constraint::VMin, (214, 39, 40), Dash::Dashed),
-        (Constraint::VMax, (148, 103, 189), Dash::Dashed),
+        (Constraint::VMax, (255, 127, 14), Dash::Dashed),
         (Constraint::FMax, (140, 86, 75), Dash::DashDot),
         (Constraint::NoRetraction, (227, 119, 194), Dash::Dotted),
     ];
@@ -1590,38 +1664,6 @@ pub fn contour_figure(
                 .color(r, g, b)
                 .dash(dash)
                 .width(3),
-        );
-    }
-    // boundary of the feasible region: zero iso-line of the smallest scaled margin (-1 where the program
-    // did not stop)
-    let scale: Vec<(Constraint, f64)> = grid
-        .limits
-        .iter()
-        .map(|(c, v)| (*c, if *v > 0.0 { *v } else { grid.v0 }))
-        .collect();
-    let feas = grid.field(|e| match e.outcome {
-        Outcome::Stopped => e
-            .margins
-            .iter()
-            .map(|m| {
-                let s = scale
-                    .iter()
-                    .find(|(c, _)| *c == m.constraint)
-                    .map_or(1.0, |(_, s)| *s);
-                (m.margin / s).clamp(-1.0, 1.0)
-            })
-            .fold(1.0, f64::min),
-        _ => -1.0,
-    });
-    let lines: Vec<Vec<(f64, f64)>> = contour_lines(&grid.a, &grid.b, &feas, &[0.0])
-        .into_iter()
-        .flat_map(|(_, l)| l)
-        .collect();
-    if !lines.is_empty() {
-        fig = fig.series(
-            Series::new("feasible region boundary", join_polylines(&lines))
-                .color(0, 0, 0)
-                .width(2),
         );
     }
     fig = fig.marker(
@@ -1746,9 +1788,14 @@ pub fn grid_csv(grid: &GridResult) -> String {
 
 /// The `tune` command: read a nominal law-(24) scenario, choose (a, b) (and V0 with `with_v0`) under its
 /// limits, and write into `out_dir`: `tune.csv` (the brute-force grid, [`grid_csv`]), `tune.json` (the
-/// optimum with its margins, the grid's best point, the scenario's own (a, b) evaluated, settings) and
-/// `tune_contour.png` ([`contour_figure`]; with `with_v0` the grid is taken at the optimal V0). The text
-/// files are written atomically. Returns a human-readable summary.
+/// optimum with its margins, the grid's best point, the scenario's own (a, b) evaluated, settings),
+/// `tune_contour.png` ([`contour_figure`] of the grid; with `with_v0` the grid is taken at the optimal V0)
+/// and `tune_contour_zoom.png` (a second grid of the same size over +-3 cells about the optimum: the
+/// feasible set is often a thin band). The text files are written atomically (the PNGs too, by
+/// [`crate::plots::render`]). Returns a human-readable summary.
+///
+/// The (a, b) grid's evaluations (and the scenario's own point) are added to the optimiser's candidate
+/// starts ([`tune_with`]).
 ///
 /// The scenario's `F_min_N` is the clamp (required), `F_max_N` a constraint, `V_min_m_per_s`,
 /// `V_max_m_per_s` the limits of (25); its stop tolerances, t_max and rtol are used as they are.
@@ -1779,11 +1826,29 @@ pub fn run_tune_command(
     problem.validate()?;
     let scenario_point = problem.evaluate(a_sc, b_sc, v0_sc);
     let (result, grid) = if opts.with_v0 {
-        let r = tune_with(&problem, std::slice::from_ref(&scenario_point))?;
-        let mut at_v0 = problem.clone();
-        at_v0.v0_bounds = None;
-        at_v0.initial.l_dot = r.optimum.v0;
-        let g = brute_force_grid(&at_v0, opts.grid, opts.grid)?;
+        // The feasible set can be a thin band in (a, b) that a coarse 3-D start grid misses: start also
+        // from the (a, b) grid at the scenario's V0, then alternate with (a, b) grids at the optimal V0
+        // while they find better points (at most 3 rounds).
+        let grid_at = |v0: f64| {
+            let mut q = problem.clone();
+            q.v0_bounds = None;
+            q.initial.l_dot = v0;
+            brute_force_grid(&q, opts.grid, opts.grid)
+        };
+        let mut extra = grid_at(v0_sc)?.evals;
+        extra.push(scenario_point.clone());
+        let mut r = tune_with(&problem, &extra)?;
+        let mut g = grid_at(r.optimum.v0)?;
+        for _ in 0..3 {
+            match g.best() {
+                Some(b) if b.criterion < r.optimum.criterion => {
+                    extra.extend(g.evals.iter().cloned());
+                    r = tune_with(&problem, &extra)?;
+                    g = grid_at(r.optimum.v0)?;
+                }
+                _ => break,
+            }
+        }
         (r, g)
     } else {
         let g = brute_force_grid(&problem, opts.grid, opts.grid)?;
@@ -1794,6 +1859,22 @@ pub fn run_tune_command(
     let opt = &result.optimum;
     std::fs::create_dir_all(out_dir)?;
     crate::output::write_atomic(&out_dir.join("tune.csv"), grid_csv(&grid).as_bytes())?;
+    // the feasible set is often a thin band: a second grid of the same size, +-3 cells about the optimum
+    let (da, db) = grid.cell();
+    let mut zoom = problem.clone();
+    zoom.v0_bounds = None;
+    zoom.initial.l_dot = grid.v0;
+    let clip = |c: f64, d: f64, (lo, hi): (f64, f64)| {
+        let (l, h) = ((c - 3.0 * d).max(lo), (c + 3.0 * d).min(hi));
+        if h > l {
+            (l, h)
+        } else {
+            (lo, hi)
+        }
+    };
+    zoom.a_bounds = clip(opt.a, da, problem.a_bounds);
+    zoom.b_bounds = clip(opt.b, db, problem.b_bounds);
+    let zoom_grid = brute_force_grid(&zoom, opts.grid, opts.grid)?;
     let json = serde_json::json!({
         "scenario": sc.path,
         "criterion": { "name": problem.criterion.name(), "unit": problem.criterion.unit() },
@@ -1819,6 +1900,11 @@ pub fn run_tune_command(
             "best": grid.best().map(json_eval),
             "feasible_points": grid.evals.iter().filter(|e| e.feasible()).count(),
         },
+        "zoom_grid": {
+            "na": zoom_grid.a.len(), "nb": zoom_grid.b.len(),
+            "a": [zoom.a_bounds.0, zoom.a_bounds.1], "b": [zoom.b_bounds.0, zoom.b_bounds.1],
+            "best": zoom_grid.best().map(json_eval),
+        },
         "scenario_point": json_eval(&scenario_point),
         "evaluations": result.evaluations,
     });
@@ -1826,6 +1912,8 @@ pub fn run_tune_command(
     crate::output::write_atomic(&out_dir.join("tune.json"), text.as_bytes())?;
     let png = out_dir.join("tune_contour.png");
     contour_figure(&grid, (opt.a, opt.b), &png)?;
+    let png_zoom = out_dir.join("tune_contour_zoom.png");
+    contour_figure(&zoom_grid, (opt.a, opt.b), &png_zoom)?;
     let mut s = format!(
         "tune {}: {} minimised over a in [{}, {}], b in [{}, {}]{}\n",
         sc.path,
@@ -1868,6 +1956,25 @@ pub fn run_tune_command(
         )),
         None => s.push_str("  grid: no feasible point\n"),
     }
+    if let Some(z) = zoom_grid.best() {
+        s.push_str(&format!(
+            "  zoom grid {}x{} over a in [{:.4}, {:.4}], b in [{:.4}, {:.4}] best: {}: {:.2} {}{}\n",
+            zoom_grid.a.len(),
+            zoom_grid.b.len(),
+            zoom.a_bounds.0,
+            zoom.a_bounds.1,
+            zoom.b_bounds.0,
+            zoom.b_bounds.1,
+            fmt_point(z, false),
+            z.criterion,
+            problem.criterion.unit(),
+            if z.criterion < opt.criterion {
+                " (better than the optimiser's answer: try a finer start grid)"
+            } else {
+                ""
+            }
+        ));
+    }
     s.push_str(&format!(
         "  scenario's a = {}, b = {}: {} ({})\n",
         a_sc,
@@ -1884,11 +1991,12 @@ pub fn run_tune_command(
         scenario_point.outcome.name()
     ));
     s.push_str(&format!(
-        "  {} programs; wrote {}, {}, {}\n",
-        result.evaluations + grid.evals.len() + 1,
+        "  {} programs; wrote {}, {}, {}, {}\n",
+        result.evaluations + grid.evals.len() + zoom_grid.evals.len() + 1,
         out_dir.join("tune.csv").display(),
         out_dir.join("tune.json").display(),
-        png.display()
+        png.display(),
+        png_zoom.display()
     ));
     Ok(s)
 }

@@ -1,0 +1,443 @@
+//! Integrate the chain between insertions and mechanism switches, restart the solver with the new
+//! dimension or mode, and log the insertions and the invariants.
+//!
+//! # The mechanism's limits
+//! The mechanism only brakes and never pulls tether in. Both limits are modes, switched by located events,
+//! never by clipping inside the right-hand side:
+//! - `Release`: F from the feedback law (23); leaves when F falls through 0 (to `Free`) or V_l falls
+//!   through 0 (to `Locked`);
+//! - `Free`: F = 0 (the law asks for a push the brake cannot give); back to `Release` when F rises
+//!   through 0;
+//! - `Locked`: V_l = 0, l fixed (the brake holds); back to `Release` when T_0 - F rises through 0.
+
+use super::forces::{Brake, ChainModel, ConstantBrake, Mechanism, Reference};
+use super::insertion::{insert, InsertionRecord, VelocityRule};
+use super::{idx_l, tolerances, Chain, ChainParams};
+use crate::control::program::NominalProgram;
+use crate::params::{Orbit, ParamError, SystemParams};
+use crate::solver::{
+    integrate_implicit, Control, Events, ImplicitMethod, Settings, SolverError, StopReason,
+};
+use thiserror::Error;
+
+/// The feedback law (23) as the brake force, with the nominal program of the same scenario:
+/// F = [F_n(t) - rho V(t)^2 / 2] + p_l (l - L(t)) + p_V (V_l - V(t)). The bracket converts the nominal
+/// model's generalized force F_n into the brake force of the mechanism (`validation/NOMINAL.md`, section
+/// 1). After the program's end its final values hold.
+pub struct Feedback<'p, 'a> {
+    /// The nominal program.
+    pub program: &'p NominalProgram<'a>,
+    /// Length gain p_l, N/m.
+    pub p_l: f64,
+    /// Rate gain p_V, N s/m.
+    pub p_v: f64,
+    /// Linear density, kg/m.
+    pub rho: f64,
+}
+
+impl Brake for Feedback<'_, '_> {
+    fn force(&self, t: f64, l: f64, v: f64) -> f64 {
+        let p = self.program.at(t);
+        let (ln, vn) = if t >= self.program.t_end() {
+            (p.l(), 0.0)
+        } else {
+            (p.l(), p.v())
+        };
+        p.f_n - 0.5 * self.rho * vn * vn + self.p_l * (l - ln) + self.p_v * (v - vn)
+    }
+    fn gradient(&self, _t: f64, _l: f64, _v: f64) -> (f64, f64) {
+        (self.p_l, self.p_v)
+    }
+}
+
+/// Mode of the mechanism (module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MechanismMode {
+    /// Braking with the feedback force.
+    Release,
+    /// Brake released (F = 0).
+    Free,
+    /// Held: V_l = 0.
+    Locked,
+}
+
+/// The separation of the two spacecraft.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Separation {
+    /// Relative speed L'(0), m/s.
+    pub v0: f64,
+    /// Initial distance L0 along the separation direction, m (the chain starts with one link of this rest
+    /// length).
+    pub l0: f64,
+    /// In-plane direction error: angle from the local vertical toward the along-track axis, rad.
+    pub d_theta: f64,
+    /// Out-of-plane direction error, rad.
+    pub d_beta: f64,
+}
+
+/// Settings of a chain simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainSpec {
+    /// The spacecraft and the tether.
+    pub sys: SystemParams,
+    /// The initial circular orbit of the centre of mass.
+    pub orbit: Orbit,
+    /// Stiffness, damping, mechanism inertia.
+    pub params: ChainParams,
+    /// Rest length of a formed section, m (L_end / (n - 1)).
+    pub segment: f64,
+    /// Rest length of the first link right after an insertion, m.
+    pub first_min: f64,
+    /// Number of points when fully deployed.
+    pub n_final: usize,
+    /// Velocity rule for new points.
+    pub rule: VelocityRule,
+    /// Feedback gains (N/m, N s/m).
+    pub gains: (f64, f64),
+    /// Implicit method.
+    pub method: ImplicitMethod,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// End time, s.
+    pub t_end: f64,
+    /// Output interval, s.
+    pub dt_out: f64,
+    /// Scale of the relative positions for the absolute tolerance, m (atol = rtol * scale).
+    pub pos_scale: f64,
+    /// Scale of the relative velocities for the absolute tolerance, m/s.
+    pub vel_scale: f64,
+}
+
+/// One logged sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Number of points.
+    pub n: usize,
+    /// Released length l, m.
+    pub l: f64,
+    /// Release rate V_l, m/s.
+    pub v_l: f64,
+    /// Tension of the first link, N.
+    pub t0: f64,
+    /// Body 1 position and velocity (inertial), m and m/s.
+    pub body1: [f64; 6],
+    /// Body 2 position and velocity (inertial).
+    pub body2: [f64; 6],
+    /// Position of the centre of mass of the whole system, m.
+    pub cm: [f64; 3],
+    /// Energy, J.
+    pub energy: f64,
+    /// Work of the brake, J.
+    pub w_brake: f64,
+    /// Work of the growing first link, J.
+    pub w_rest: f64,
+    /// Sum of the energy changes at insertions so far, J.
+    pub w_insert: f64,
+    /// Mechanism mode.
+    pub mode: MechanismMode,
+}
+
+/// A finished chain simulation.
+#[derive(Debug, Clone)]
+pub struct ChainRun {
+    /// Samples at the output interval (and at every insertion and switch).
+    pub samples: Vec<Sample>,
+    /// The insertions.
+    pub insertions: Vec<InsertionRecord>,
+    /// Mechanism switches (time, from, to).
+    pub switches: Vec<(f64, MechanismMode, MechanismMode)>,
+    /// Accepted steps.
+    pub steps: usize,
+}
+
+/// Failure of a chain simulation.
+#[derive(Debug, Clone, Error)]
+pub enum ChainError {
+    /// Invalid input.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The solver failed.
+    #[error("chain solver failed with {n} points: {source}")]
+    Solver {
+        /// Number of points at the failure.
+        n: usize,
+        /// The solver's error (time, state, reason).
+        #[source]
+        source: SolverError,
+    },
+}
+
+impl ChainSpec {
+    /// Check the settings: a positive segment no longer than the end length it divides, etc.
+    pub fn validate(&self, l_end: f64) -> Result<(), ParamError> {
+        crate::params::positive("segment", self.segment)?;
+        if self.segment > l_end {
+            return Err(ParamError::new(
+                "segment",
+                self.segment,
+                format!("must be <= L_end = {l_end} m"),
+            ));
+        }
+        crate::params::positive("first_min", self.first_min)?;
+        if self.first_min >= self.segment {
+            return Err(ParamError::new(
+                "first_min",
+                self.first_min,
+                "must be < segment",
+            ));
+        }
+        if self.n_final < 2 {
+            return Err(ParamError::new(
+                "n_final",
+                self.n_final as f64,
+                "must be >= 2",
+            ));
+        }
+        crate::params::non_negative("p_l", self.gains.0)?;
+        crate::params::non_negative("p_V", self.gains.1)?;
+        crate::params::positive("t_end", self.t_end)?;
+        crate::params::positive("dt_out", self.dt_out)?;
+        if !(1e-14..=1e-3).contains(&self.rtol) {
+            return Err(ParamError::new(
+                "rtol",
+                self.rtol,
+                "must be in [1e-14, 1e-3]",
+            ));
+        }
+        let tether = self.sys.rho() * self.segment * (self.n_final - 2) as f64;
+        if tether >= self.sys.m1_0() {
+            return Err(ParamError::new(
+                "n_final",
+                self.n_final as f64,
+                "the formed sections would weigh more than body 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The initial chain: two points at the centre of mass's circular orbit, separated by `sep.l0` along the
+/// separation direction, with relative velocity `sep.v0` along it, both rotating with the orbit; positions
+/// and velocities relative to the reference circular orbit (see [`Reference`]).
+pub fn initial_state(spec: &ChainSpec, sep: &Separation) -> (Chain, Vec<f64>) {
+    let (m1, m2) = (spec.sys.m1_0(), spec.sys.m2());
+    let m = m1 + m2;
+    let om = spec.orbit.omega();
+    // orbital axes at u = 0: x radial, y along-track, z normal; direction from body 2 to body 1
+    let e = [
+        sep.d_theta.cos() * sep.d_beta.cos(),
+        sep.d_theta.sin(),
+        sep.d_theta.cos() * sep.d_beta.sin(),
+    ];
+    let mut y = vec![0.0; 6 * 2 + super::EXTRA];
+    for (k, (dist, dv)) in [
+        (m2 / m * sep.l0, m2 / m * sep.v0),
+        (-m1 / m * sep.l0, -m1 / m * sep.v0),
+    ]
+    .iter()
+    .enumerate()
+    {
+        // relative to the reference point (rc, 0, 0), velocity (0, om rc, 0): the orbital rotation of the
+        // offset, om z x (dist e), plus the separation velocity
+        let r = [dist * e[0], dist * e[1], dist * e[2]];
+        let v = [-om * r[1] + dv * e[0], om * r[0] + dv * e[1], dv * e[2]];
+        y[6 * k..6 * k + 3].copy_from_slice(&r);
+        y[6 * k + 3..6 * k + 6].copy_from_slice(&v);
+    }
+    y[idx_l(2)] = sep.l0;
+    y[idx_l(2) + 1] = sep.v0;
+    (
+        Chain {
+            masses: vec![m1, m2],
+            fixed_rest: vec![],
+        },
+        y,
+    )
+}
+
+fn sample(model: &ChainModel, t: f64, y: &[f64], w_insert: f64, mode: MechanismMode) -> Sample {
+    let abs = |k: usize| {
+        let (r, v) = model.absolute(t, y, k);
+        [r[0], r[1], r[2], v[0], v[1], v[2]]
+    };
+    let n = model.chain.n();
+    let il = idx_l(n);
+    let mut cm = [0.0; 3];
+    let mt: f64 = model.chain.masses.iter().sum();
+    for k in 0..n {
+        let a = abs(k);
+        for j in 0..3 {
+            cm[j] += model.chain.masses[k] * a[j] / mt;
+        }
+    }
+    let b1 = abs(0);
+    let b2 = abs(n - 1);
+    Sample {
+        t,
+        n,
+        l: y[il],
+        v_l: y[il + 1],
+        t0: model.tension(y, 0),
+        body1: b1,
+        body2: b2,
+        cm,
+        energy: model.energy(t, y),
+        w_brake: y[il + 2],
+        w_rest: y[il + 3],
+        w_insert,
+        mode,
+    }
+}
+
+/// Simulate the deployment: the chain from the separation, braked by `feedback`, with insertions, to
+/// `spec.t_end`. `l_end` is the final length (for validation). `progress(t)` is called after each step.
+pub fn simulate(
+    spec: &ChainSpec,
+    feedback: &dyn Brake,
+    sep: &Separation,
+    l_end: f64,
+    mut progress: impl FnMut(f64),
+) -> Result<ChainRun, ChainError> {
+    spec.validate(l_end)?;
+    crate::params::positive("separation.v0", sep.v0)?;
+    crate::params::positive("separation.l0", sep.l0)?;
+    let (mut chain, mut y) = initial_state(spec, sep);
+    let mut t = 0.0;
+    let mut mode = MechanismMode::Release;
+    let mut w_insert = 0.0;
+    let mut run = ChainRun {
+        samples: Vec::new(),
+        insertions: Vec::new(),
+        switches: Vec::new(),
+        steps: 0,
+    };
+    let free = ConstantBrake(0.0);
+    let e_scale = 1e9;
+    while t < spec.t_end {
+        let n = chain.n();
+        let il = idx_l(n);
+        let brake: &dyn Brake = match mode {
+            MechanismMode::Release => feedback,
+            _ => &free,
+        };
+        let mech = match mode {
+            MechanismMode::Locked => Mechanism::Locked,
+            _ => Mechanism::Release(brake),
+        };
+        let reference = Reference::Circular {
+            radius: spec.orbit.radius(),
+            omega: spec.orbit.omega(),
+        };
+        let model = ChainModel {
+            params: &spec.params,
+            chain: &chain,
+            mechanism: mech,
+            reference,
+        };
+        let can_insert = n < spec.n_final;
+        let fixed_sum: f64 = chain.fixed_rest.iter().sum();
+        let threshold = spec.segment + spec.first_min;
+        // roots: 0 insertion; 1 and 2 the mode's exits
+        let roots = |tt: f64, yy: &[f64], g: &mut [f64]| {
+            g[0] = if can_insert {
+                yy[il] - fixed_sum - threshold
+            } else {
+                -1.0
+            };
+            let f = feedback.force(tt, yy[il], yy[il + 1]);
+            match mode {
+                MechanismMode::Release => {
+                    g[1] = f;
+                    g[2] = yy[il + 1];
+                }
+                MechanismMode::Free => {
+                    g[1] = -f;
+                    g[2] = 1.0;
+                }
+                MechanismMode::Locked => {
+                    g[1] = f - model.tension(yy, 0);
+                    g[2] = 1.0;
+                }
+            }
+        };
+        let settings = Settings {
+            tol: tolerances(spec.rtol, spec.pos_scale, spec.vel_scale, n, e_scale),
+            h0: 1e-4,
+            max_steps: 20_000_000,
+        };
+        let mut next_out = run
+            .samples
+            .last()
+            .map_or(0.0, |s: &Sample| s.t + spec.dt_out);
+        if run.samples.is_empty() {
+            run.samples.push(sample(&model, t, &y, w_insert, mode));
+            next_out = spec.dt_out;
+        }
+        let mut samples = Vec::new();
+        let out = integrate_implicit(
+            |tt, yy, dy| model.rhs(tt, yy, dy),
+            |tt, yy, u, jv| model.jvp(tt, yy, u, jv),
+            Events { roots, count: 3 },
+            &y,
+            (t, spec.t_end),
+            &settings,
+            spec.method,
+            |v| {
+                while next_out <= v.t {
+                    if let Ok(yq) = v.interpolate(next_out) {
+                        samples.push(sample(&model, next_out, &yq, w_insert, mode));
+                    }
+                    next_out += spec.dt_out;
+                }
+                progress(v.t);
+                Control::Continue
+            },
+        )
+        .map_err(|source| ChainError::Solver { n, source })?;
+        run.samples.extend(samples);
+        run.steps += out.steps;
+        t = out.t;
+        y = out.y;
+        match out.reason {
+            StopReason::Root { index: 0 } => {
+                let e_before = model.energy(t, &y);
+                let (c2, y2, rec) = insert(
+                    &chain,
+                    &y,
+                    t,
+                    spec.segment,
+                    spec.sys.rho(),
+                    spec.params.stiffness,
+                    spec.rule,
+                );
+                chain = c2;
+                y = y2;
+                let m2 = ChainModel {
+                    params: &spec.params,
+                    chain: &chain,
+                    mechanism: mech,
+                    reference,
+                };
+                w_insert += m2.energy(t, &y) - e_before;
+                run.insertions.push(rec);
+                run.samples.push(sample(&m2, t, &y, w_insert, mode));
+            }
+            StopReason::Root { index } => {
+                let new = match (mode, index) {
+                    (MechanismMode::Release, 1) => MechanismMode::Free,
+                    (MechanismMode::Release, 2) => MechanismMode::Locked,
+                    _ => MechanismMode::Release,
+                };
+                if new == MechanismMode::Locked {
+                    y[il + 1] = 0.0;
+                }
+                run.switches.push((t, mode, new));
+                mode = new;
+            }
+            _ => break,
+        }
+    }
+    Ok(run)
+}
