@@ -10,8 +10,7 @@ use tether_deploy::control::program::NominalProgram;
 use tether_deploy::scenario::Scenario;
 use tether_deploy::solver::ImplicitMethod;
 
-#[test]
-fn val_paper_chain_law24_ideal_separation_final_errors() {
+fn run(rule: VelocityRule) -> (tether_deploy::chain::simulate::ChainRun, f64, f64, f64) {
     let path = format!("{}/paper-cases/law24_fig2.toml", env!("CARGO_MANIFEST_DIR"));
     let ns = Scenario::load(std::path::Path::new(&path))
         .unwrap()
@@ -26,7 +25,7 @@ fn val_paper_chain_law24_ideal_separation_final_errors() {
         segment: seg,
         first_min: 0.01 * seg,
         n_final: 11,
-        rule: VelocityRule::Interpolated,
+        rule,
         gains: (0.243, 7.824),
         method: ImplicitMethod::Bdf,
         rtol: 1e-8,
@@ -50,8 +49,40 @@ fn val_paper_chain_law24_ideal_separation_final_errors() {
     let run = simulate(&spec, &fb, &sep, 30e3, |_| {}).unwrap();
     let last = run.samples.last().unwrap();
     let nominal = prog.at(last.t);
-    // paper: "the final deployment errors are slight, Delta L < 10 m, Delta V < 0.1 m/s" (ideal separation)
     let (dl, dv) = (last.l - nominal.l(), last.v_l - nominal.v());
+    let max_dl = run
+        .samples
+        .iter()
+        .map(|s| (s.l - prog.at(s.t).l()).abs())
+        .fold(0.0, f64::max);
+    (run, dl, dv, max_dl)
+}
+
+#[test]
+fn val_chain_velocity_rule_transients() {
+    // The two readings of the paper's velocity rule for a new point (chain::insertion::VelocityRule):
+    // giving the new point the tether's along-link velocity (Material) keeps the mechanism on its program
+    // through the insertions; interpolating between body 1 and the next point (Interpolated) gives the new
+    // point the slower velocity of body 1's neighbourhood, the first link goes slack and the brake chatters.
+    // Measured (3 km segments, sampled every 100 s): max |l - L| 0.05 m against 21 m, 12 mechanism
+    // switches against 160 (examples/chain_paper_cases.rs, sampled every 20 s: 0.3 m against 24 m). The
+    // default is Material on this evidence; the test keeps the ordering with a factor 10 margin.
+    let (ri, _, _, max_i) = run(VelocityRule::Interpolated);
+    let (rm, _, _, max_m) = run(VelocityRule::Material);
+    eprintln!(
+        "max |dL|: interpolated {max_i:.3} m ({} switches), material {max_m:.3} m ({} switches)",
+        ri.switches.len(),
+        rm.switches.len()
+    );
+    assert!(max_m * 10.0 < max_i);
+    assert!(rm.switches.len() * 5 < ri.switches.len());
+}
+
+#[test]
+fn val_paper_chain_law24_ideal_separation_final_errors() {
+    let (run, dl, dv, _) = run(VelocityRule::Material);
+    let last = run.samples.last().unwrap();
+    // paper: "the final deployment errors are slight, Delta L < 10 m, Delta V < 0.1 m/s" (ideal separation)
     eprintln!(
         "final errors: dL = {dl:.3} m, dV = {dv:.5} m/s; insertions {}; switches {}",
         run.insertions.len(),
