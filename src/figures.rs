@@ -221,3 +221,57 @@ pub fn relay_family(
     .legend(LegendPos::UpperRight);
     render_grid(&[a, b], 2, path, (1800, 750))
 }
+
+/// Figs. 5a, 5b: the trajectory of the end body (body 2) relative to the releasing spacecraft (body 1),
+/// in orbital axes: the nominal program, the chain with ideal separation (solid) and with the
+/// separation error (dashed).
+pub fn fig5(
+    title: &str,
+    program: &NominalProgram<'_>,
+    ideal: &crate::chain::simulate::ChainRun,
+    perturbed: &crate::chain::simulate::ChainRun,
+    perturbed_label: &str,
+    omega: f64,
+    path: &Path,
+) -> Result<(), PlotError> {
+    use crate::chain::output::{end_body_relative, nominal_end_body_relative};
+    let n = 2000;
+    let nominal: Vec<(f64, f64)> = (0..=n)
+        .map(|i| {
+            let t = program.t_start() + (program.t_end() - program.t_start()) * i as f64 / n as f64;
+            let b = nominal_end_body_relative(program, t);
+            (b[1] * 1e-3, b[0] * 1e-3)
+        })
+        .collect();
+    let chain = |r: &crate::chain::simulate::ChainRun| -> Vec<(f64, f64)> {
+        r.samples
+            .iter()
+            .map(|s| {
+                let b = end_body_relative(s, omega);
+                (b[1] * 1e-3, b[0] * 1e-3)
+            })
+            .collect()
+    };
+    let fig = Figure::new(title, "along-track y_o, km", "local vertical x_o, km")
+        .equal_aspect(true)
+        .size(1000, 1000)
+        .legend(LegendPos::LowerRight)
+        .series(
+            Series::new("nominal program (20)-(22)", nominal)
+                .color(120, 120, 120)
+                .width(4),
+        )
+        .series(
+            Series::new("chain model, ideal separation", chain(ideal))
+                .color(0, 0, 0)
+                .width(2),
+        )
+        .series(
+            Series::new(perturbed_label, chain(perturbed))
+                .dash(Dash::Dashed)
+                .color(200, 0, 0)
+                .width(2),
+        )
+        .marker(0.0, 0.0, "body 1");
+    render(&fig, path)
+}

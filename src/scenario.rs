@@ -317,6 +317,62 @@ pub enum ScenarioKind {
     Nominal,
     /// The v_e curves of Fig. 3.
     VeCurves,
+    /// The distributed (chain) model driven by the nominal program of the same file.
+    Chain,
+}
+
+fn default_first_min() -> f64 {
+    0.01
+}
+fn default_chain_rtol() -> f64 {
+    1e-8
+}
+fn default_chain_dt() -> f64 {
+    20.0
+}
+
+/// `[chain]`: the distributed model (eqs. 28-30) and the mechanism (29) with feedback (23).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct ChainSection {
+    /// Rest length of a formed section, km (L_end / (n - 1)).
+    pub segment_km: f64,
+    /// Stiffness c = EA, N.
+    pub stiffness_N: f64,
+    /// Inertia of the mechanism m_i, kg.
+    pub m_i_kg: f64,
+    /// Feedback gain p_l, N/m.
+    pub p_l_N_per_m: f64,
+    /// Feedback gain p_V, N s/m.
+    pub p_V_N_s_per_m: f64,
+    /// Internal damping of the links, N s (default 0: the paper has none).
+    #[serde(default)]
+    pub damping_N_s: f64,
+    /// First link's rest length after an insertion, as a fraction of the segment (default 0.01).
+    #[serde(default = "default_first_min")]
+    pub first_min_fraction: f64,
+    /// Velocity rule of new points: "material" (default) or "interpolated".
+    #[serde(default)]
+    pub velocity_rule: Option<String>,
+    /// Implicit method: "bdf" (default), "tr_bdf2", "esdirk34".
+    #[serde(default)]
+    pub method: Option<String>,
+    /// Relative tolerance (default 1e-8).
+    #[serde(default = "default_chain_rtol")]
+    pub rtol: f64,
+    /// Output interval, s (default 20).
+    #[serde(default = "default_chain_dt")]
+    pub dt_out_s: f64,
+    /// Separation direction error in the orbital plane, deg (default 0).
+    #[serde(default)]
+    pub d_theta_deg: f64,
+    /// Separation direction error out of the plane, deg (default 0).
+    #[serde(default)]
+    pub d_beta_deg: f64,
+    /// Extra time after the nominal program's end, s (default 0).
+    #[serde(default)]
+    pub t_extra_s: f64,
 }
 
 /// A scenario file as written.
@@ -351,6 +407,8 @@ pub struct ScenarioFile {
     pub comparison: Option<ComparisonSection>,
     /// `[fig3]` (ve_curves scenarios).
     pub fig3: Option<VeCurvesSection>,
+    /// `[chain]` (chain scenarios).
+    pub chain: Option<ChainSection>,
     /// The paper's values.
     #[serde(default)]
     pub paper: Vec<PaperValue>,
@@ -480,7 +538,9 @@ impl Scenario {
     fn missing(&self, section: &str) -> ScenarioError {
         ScenarioError::Parse {
             path: self.path.clone(),
-            message: format!("missing section `[{section}]`, required when kind = \"nominal\""),
+            message: format!(
+                "missing section `[{section}]`, required when kind = \"nominal\" or \"chain\""
+            ),
         }
     }
 
@@ -651,6 +711,125 @@ impl Scenario {
             rate_limits,
             dt_out,
             comparison,
+        })
+    }
+}
+
+/// A validated chain scenario: the nominal scenario of the same file (the program the mechanism follows)
+/// and the chain settings, in SI.
+pub struct ChainScenario {
+    /// The nominal part.
+    pub nominal: NominalScenario,
+    /// Chain settings (t_end is filled in from the program when it is run).
+    pub spec: crate::chain::simulate::ChainSpec,
+    /// The separation.
+    pub separation: crate::chain::simulate::Separation,
+    /// Extra time after the program's end, s.
+    pub t_extra: f64,
+}
+
+impl Scenario {
+    /// Validate a chain scenario (kind = "chain") and convert it to SI.
+    pub fn chain(&self) -> Result<ChainScenario, ScenarioError> {
+        use crate::chain::insertion::VelocityRule;
+        use crate::chain::simulate::{ChainSpec, Separation};
+        use crate::solver::ImplicitMethod;
+        let ve = value_err(&self.path);
+        let nominal = self.nominal()?;
+        let c = self
+            .file
+            .chain
+            .as_ref()
+            .ok_or_else(|| ScenarioError::Parse {
+                path: self.path.clone(),
+                message: "missing section `[chain]`, required when kind = \"chain\"".into(),
+            })?;
+        let segment = pos("chain.segment_km", c.segment_km).map_err(&ve)? * 1e3;
+        if segment > nominal.l_end {
+            return Err(ve(ParamError::new(
+                "chain.segment_km",
+                c.segment_km,
+                format!("must be <= L_end = {} km", nominal.l_end * 1e-3),
+            )));
+        }
+        let n_segments = (nominal.l_end / segment).round().max(1.0);
+        let frac = pos("chain.first_min_fraction", c.first_min_fraction).map_err(&ve)?;
+        if frac >= 1.0 {
+            return Err(ve(ParamError::new(
+                "chain.first_min_fraction",
+                frac,
+                "must be in (0, 1)",
+            )));
+        }
+        let params = crate::chain::ChainParams::new(
+            nominal.model.orbit.mu(),
+            pos("chain.stiffness_N", c.stiffness_N).map_err(&ve)?,
+            crate::params::non_negative("chain.damping_N_s", c.damping_N_s).map_err(&ve)?,
+            pos("chain.m_i_kg", c.m_i_kg).map_err(&ve)?,
+        )
+        .map_err(&ve)?;
+        let rule =
+            match c.velocity_rule.as_deref() {
+                None | Some("material") => VelocityRule::Material,
+                Some("interpolated") => VelocityRule::Interpolated,
+                Some(o) => return Err(ScenarioError::Parse {
+                    path: self.path.clone(),
+                    message: format!(
+                        "chain.velocity_rule = `{o}`: expected \"material\" or \"interpolated\""
+                    ),
+                }),
+            };
+        let method = match c.method.as_deref() {
+            None | Some("bdf") => ImplicitMethod::Bdf,
+            Some("tr_bdf2") => ImplicitMethod::TrBdf2,
+            Some("esdirk34") => ImplicitMethod::Esdirk34,
+            Some(o) => {
+                return Err(ScenarioError::Parse {
+                    path: self.path.clone(),
+                    message: format!(
+                        "chain.method = `{o}`: expected \"bdf\", \"tr_bdf2\" or \"esdirk34\""
+                    ),
+                })
+            }
+        };
+        for (k, v) in [
+            ("chain.d_theta_deg", c.d_theta_deg),
+            ("chain.d_beta_deg", c.d_beta_deg),
+        ] {
+            crate::params::finite(k, v).map_err(&ve)?;
+        }
+        let spec = ChainSpec {
+            sys: nominal.model.sys,
+            orbit: nominal.model.orbit,
+            params,
+            segment: nominal.l_end / n_segments,
+            first_min: frac * nominal.l_end / n_segments,
+            n_final: n_segments as usize + 1,
+            rule,
+            gains: (
+                crate::params::non_negative("chain.p_l_N_per_m", c.p_l_N_per_m).map_err(&ve)?,
+                crate::params::non_negative("chain.p_V_N_s_per_m", c.p_V_N_s_per_m).map_err(&ve)?,
+            ),
+            method,
+            rtol: c.rtol,
+            t_end: nominal.spec.t_max,
+            dt_out: pos("chain.dt_out_s", c.dt_out_s).map_err(&ve)?,
+            pos_scale: 1e3,
+            vel_scale: 1.0,
+        };
+        spec.validate(nominal.l_end).map_err(&ve)?;
+        let separation = Separation {
+            v0: nominal.initial.l_dot,
+            l0: nominal.initial.l,
+            d_theta: c.d_theta_deg.to_radians() + nominal.initial.theta,
+            d_beta: c.d_beta_deg.to_radians() + nominal.initial.beta,
+        };
+        let t_extra = crate::params::non_negative("chain.t_extra_s", c.t_extra_s).map_err(&ve)?;
+        Ok(ChainScenario {
+            nominal,
+            spec,
+            separation,
+            t_extra,
         })
     }
 }

@@ -165,6 +165,31 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<(), AnyError> {
                 println!("  {k} = {v:.6}");
             }
         }
+        ScenarioKind::Chain => {
+            let cs = sc.chain()?;
+            let (prog, run) = run_chain_with_progress(&cs)?;
+            let errs = tether_deploy::chain::output::errors(&cs, &prog, &run);
+            let series = tether_deploy::chain::output::series_csv(&cs, &prog, &run);
+            let ins = tether_deploy::chain::output::insertions_csv(&run);
+            let summary = serde_json::json!({
+                "title": sc.file.title, "scenario": sc.path, "points_final": run.samples.last().map(|s| s.n),
+                "insertions": run.insertions.len(), "mechanism_switches": run.switches.len(), "steps": run.steps,
+                "errors": errs,
+            });
+            let files = [
+                (dir.join(format!("{}_chain.csv", sc.name)), series),
+                (dir.join(format!("{}_insertions.csv", sc.name)), ins),
+                (
+                    dir.join(format!("{}_chain_summary.json", sc.name)),
+                    serde_json::to_string_pretty(&summary)? + "\n",
+                ),
+            ];
+            for (f, text) in &files {
+                write_atomic(f, text.as_bytes())?;
+                println!("wrote {}", f.display());
+            }
+            println!("  {errs:?}");
+        }
         ScenarioKind::VeCurves => {
             let curves = ve_curves(&sc)?;
             let mut s = String::from("L_km");
@@ -301,6 +326,30 @@ fn relay_bvp(
     sol.map(|_| ()).map_err(|e| e.into())
 }
 
+/// Run a chain scenario with a progress bar on a terminal (indicatif hides it otherwise).
+fn run_chain_with_progress(
+    cs: &tether_deploy::scenario::ChainScenario,
+) -> Result<
+    (
+        tether_deploy::control::program::NominalProgram<'_>,
+        tether_deploy::chain::simulate::ChainRun,
+    ),
+    AnyError,
+> {
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "chain {bar:40} {percent:>3}% simulated, {elapsed} elapsed, eta {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let res = tether_deploy::chain::output::run_chain(cs, |t, t_end| {
+        bar.set_position((1000.0 * t / t_end) as u64)
+    });
+    bar.finish_and_clear();
+    res
+}
+
 fn reproduce(
     cases: &Path,
     figs: &Path,
@@ -336,6 +385,56 @@ fn reproduce(
                     }
                 }
                 report.push_str(&scenario_section(&sc, &text, &r.quantities, sensitivity)?);
+            }
+            ScenarioKind::Chain => {
+                let cs = sc.chain()?;
+                let (prog, run) = run_chain_with_progress(&cs)?;
+                let mut ideal_cs = sc.chain()?;
+                ideal_cs.separation.d_theta = ideal_cs.nominal.initial.theta;
+                ideal_cs.separation.d_beta = ideal_cs.nominal.initial.beta;
+                let (_, ideal) = run_chain_with_progress(&ideal_cs)?;
+                let name = if matches!(
+                    cs.nominal.law_section,
+                    tether_deploy::scenario::LawSection::Law24 { .. }
+                ) {
+                    "fig5a_chain_law24.png"
+                } else {
+                    "fig5b_chain_relay.png"
+                };
+                let label = format!(
+                    "chain model, separation error {:.0} deg",
+                    (cs.separation.d_theta - cs.nominal.initial.theta).to_degrees()
+                );
+                figures::fig5(
+                    &sc.file.title,
+                    &prog,
+                    &ideal,
+                    &run,
+                    &label,
+                    cs.spec.orbit.omega(),
+                    &figs.join(name),
+                )?;
+                let e_p = tether_deploy::chain::output::errors(&cs, &prog, &run);
+                let e_i = tether_deploy::chain::output::errors(&ideal_cs, &prog, &ideal);
+                report.push_str(&format!(
+                    "## {}\n\nScenario `paper-cases/{}.toml` ({} m segments, {} points at the end); first results, compared with \
+                     the paper in `validation/CHAIN.md`. Figure `figures/{name}`.\n\n| run | final dL (m) | final dV (m/s) | max dL (m) | \
+                     max dV (m/s) | end body offset (m) | max CM altitude deviation (m) | energy balance residual (J) |\n|---|---|---|---|---|---|---|---|\n",
+                    sc.file.title, sc.name, cs.spec.segment, cs.spec.n_final
+                ));
+                for (label, e) in [("ideal separation", e_i), (label.as_str(), e_p)] {
+                    report.push_str(&format!(
+                        "| {label} | {:.3} | {:.4} | {:.1} | {:.3} | {:.1} | {:.1} | {:.3e} |\n",
+                        e.final_length_error_m,
+                        e.final_rate_error_m_per_s,
+                        e.max_length_error_m,
+                        e.max_rate_error_m_per_s,
+                        e.end_body_offset_m,
+                        e.max_cm_altitude_deviation_m,
+                        e.energy_balance_residual_j
+                    ));
+                }
+                report.push('\n');
             }
             ScenarioKind::VeCurves => {
                 let curves = ve_curves(&sc)?;

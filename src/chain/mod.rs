@@ -17,6 +17,7 @@
 
 pub mod forces;
 pub mod insertion;
+pub mod output;
 pub mod simulate;
 
 use crate::params::ParamError;
