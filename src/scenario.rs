@@ -768,17 +768,18 @@ impl Scenario {
             pos("chain.m_i_kg", c.m_i_kg).map_err(&ve)?,
         )
         .map_err(&ve)?;
-        let rule =
-            match c.velocity_rule.as_deref() {
-                None | Some("material") => VelocityRule::Material,
-                Some("interpolated") => VelocityRule::Interpolated,
-                Some(o) => return Err(ScenarioError::Parse {
+        let rule = match c.velocity_rule.as_deref() {
+            None | Some("material") => VelocityRule::Material,
+            Some("interpolated") => VelocityRule::Interpolated,
+            Some(o) => {
+                return Err(ScenarioError::Parse {
                     path: self.path.clone(),
                     message: format!(
                         "chain.velocity_rule = `{o}`: expected \"material\" or \"interpolated\""
                     ),
-                }),
-            };
+                })
+            }
+        };
         let method = match c.method.as_deref() {
             None | Some("bdf") => ImplicitMethod::Bdf,
             Some("tr_bdf2") => ImplicitMethod::TrBdf2,
