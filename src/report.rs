@@ -376,13 +376,6 @@ pub fn design_section(
         (ep.l_end - em.l_end) / (2.0 * h),
         1000.0 / ((ep.l_end - em.l_end) / (2.0 * h))
     );
-    let grid: Vec<f64> = (0..40)
-        .map(|i| f_lo * (1.0 + 1e-6) + (relay_f_min * 60.0 - f_lo) * (i as f64 / 39.0).powi(2))
-        .collect();
-    let family: Vec<(f64, f64, f64)> = p
-        .family(&grid)
-        .into_iter()
-        .filter_map(|(f, r)| r.ok().map(|x| (f, x.end.t_n, x.end.t_end)))
-        .collect();
+    let family = p.family_curve(f_lo, relay_f_min * 60.0, 40);
     Ok((s, maps, family))
 }

@@ -304,14 +304,7 @@ fn relay_bvp(
     }
     if let Ok(lo) = &f_lo {
         println!("smallest F_max with a solution: {lo:.9} N");
-        let grid: Vec<f64> = (0..40)
-            .map(|i| lo * (1.0 + 1e-6) + (f_min * 60.0 - lo) * (i as f64 / 39.0).powi(2))
-            .collect();
-        let fam: Vec<(f64, f64, f64)> = p
-            .family(&grid)
-            .into_iter()
-            .filter_map(|(f, r)| r.ok().map(|x| (f, x.end.t_n, x.end.t_end)))
-            .collect();
+        let fam = p.family_curve(*lo, f_min * 60.0, 40);
         let mut csv = String::from("F_max_N,t_n_s,t_end_s\n");
         for (f, tn, te) in &fam {
             csv.push_str(&format!("{f:.12e},{tn:.12e},{te:.12e}\n"));

@@ -334,6 +334,21 @@ impl RelayProblem {
         })
     }
 
+    /// The solved part of the family on `n` values of F_max from just above `f_lo` (the smallest feasible
+    /// F_max, [`Self::min_feasible_f_max`]) to `f_hi`, spaced quadratically (dense near the lower end, where
+    /// the solutions change fastest): (F_max, t_n, end time) in N, s, s.
+    pub fn family_curve(&self, f_lo: f64, f_hi: f64, n: usize) -> Vec<(f64, f64, f64)> {
+        let grid: Vec<f64> = (0..n)
+            .map(|i| {
+                f_lo * (1.0 + 1e-6) + (f_hi - f_lo) * (i as f64 / (n.max(2) - 1) as f64).powi(2)
+            })
+            .collect();
+        self.family(&grid)
+            .into_iter()
+            .filter_map(|(f, r)| r.ok().map(|x| (f, x.end.t_n, x.end.t_end)))
+            .collect()
+    }
+
     /// The family of solutions for `f_max` values: (F_max, the solution or the error) for each.
     pub fn family(&self, f_max: &[f64]) -> Vec<(f64, Result<RelaySolution, RelayError>)> {
         f_max.iter().map(|&f| (f, self.solve_t_n(f))).collect()
