@@ -27,7 +27,11 @@ fn main() {
         orbit: ns.model.orbit,
         params: ChainParams::new(ns.model.orbit.mu(), 7070.0, 0.0, mi).unwrap(),
         segment: seg,
-        first_min: 0.01 * seg,
+        first_min: args
+            .get(6)
+            .map(|s| s.parse::<f64>().unwrap())
+            .unwrap_or(0.01)
+            * seg,
         n_final,
         rule,
         gains: (0.243, 7.824),

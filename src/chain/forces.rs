@@ -137,10 +137,20 @@ impl ChainModel<'_> {
         let d = norm(dr);
         if d >= rest {
             let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
+            let rest_rate = self.rest_rate(y, k);
+            // damping on the strain rate d/dt (d / l - 1) = d'/l - d l'/l^2 (l' = V_l for link 0)
             self.params.stiffness * (d / rest - 1.0)
-                + self.params.damping * dot(dr, dv) / (d * rest)
+                + self.params.damping * (dot(dr, dv) / (d * rest) - d * rest_rate / (rest * rest))
         } else {
             0.0
+        }
+    }
+
+    /// Rate of change of the rest length of link k (m/s): V_l for the first link while releasing, else 0.
+    fn rest_rate(&self, y: &[f64], k: usize) -> f64 {
+        match (k, self.mechanism) {
+            (0, Mechanism::Release(_)) => y[idx_l(self.chain.n()) + 1],
+            _ => 0.0,
         }
     }
 
@@ -218,44 +228,49 @@ impl ChainModel<'_> {
             if d < rest {
                 continue;
             }
+            let e = [dr[0] / d, dr[1] / d, dr[2] / d];
             let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
             let udr = sub(v3(u, ir(k + 1)), v3(u, ir(k)));
             let udv = sub(v3(u, iv(k + 1)), v3(u, iv(k)));
+            // variations of the rest length and of its rate (link 0 while releasing: l and V_l)
             let drest = if k == 0 { dl } else { 0.0 };
-            // elastic force F = c (1/l - 1/d) dr
-            let a = c * (1.0 / rest - 1.0 / d);
-            let dr_du = dot(dr, udr);
+            let rest_rate = self.rest_rate(y, k);
+            let drest_rate = if k == 0 && matches!(self.mechanism, Mechanism::Release(_)) {
+                u[il + 1]
+            } else {
+                0.0
+            };
+            // T = c (d/l - 1) + eta (s/(d l) - d l'/l^2), s = dr . dv; F = T e
+            let dd = dot(e, udr);
+            let s = dot(dr, dv);
+            let ds = dot(udr, dv) + dot(dr, udv);
+            let t_el = c * (d / rest - 1.0);
+            let dt_el = c * (dd / rest - d * drest / (rest * rest));
+            let (t_d, dt_d) = if eta > 0.0 {
+                let t_d = eta * (s / (d * rest) - d * rest_rate / (rest * rest));
+                let dt_d = eta
+                    * (ds / (d * rest)
+                        - s * dd / (d * d * rest)
+                        - s * drest / (d * rest * rest)
+                        - (dd * rest_rate + d * drest_rate) / (rest * rest)
+                        + 2.0 * d * rest_rate * drest / (rest * rest * rest));
+                (t_d, dt_d)
+            } else {
+                (0.0, 0.0)
+            };
+            let (tk, dtk) = (t_el + t_d, dt_el + dt_d);
+            // d e = (udr - e (e . udr)) / d
             let mut df = [0.0; 3];
             for j in 0..3 {
-                df[j] = a * udr[j] + c * dr[j] * dr_du / (d * d * d)
-                    - c * dr[j] / (rest * rest) * drest;
-            }
-            let s = dot(dr, dv);
-            if eta > 0.0 {
-                // damping force F_d = eta s dr / (d^2 l), s = dr . dv
-                let ds = dot(udr, dv) + dot(dr, udv);
-                let d2 = d * d;
-                for j in 0..3 {
-                    df[j] += eta / rest
-                        * (ds * dr[j] / d2 + s * udr[j] / d2 - 2.0 * s * dr[j] * dr_du / (d2 * d2))
-                        - eta * s * dr[j] / (d2 * rest * rest) * drest;
-                }
+                df[j] = dtk * e[j] + tk * (udr[j] - e[j] * dd) / d;
             }
             for j in 0..3 {
                 out[iv(k) + j] += df[j] / self.chain.masses[k];
                 out[iv(k + 1) + j] -= df[j] / self.chain.masses[k + 1];
             }
             if k == 0 {
-                // T_0 = c (d/l - 1) + eta s / (d l)
-                dt0e = c * (dr_du / (d * rest) - d / (rest * rest) * drest);
-                dt0 = dt0e;
-                if eta > 0.0 {
-                    let ds = dot(udr, dv) + dot(dr, udv);
-                    dt0 += eta
-                        * (ds / (d * rest)
-                            - s * dr_du / (d * d * d * rest)
-                            - s / (d * rest * rest) * drest);
-                }
+                dt0e = dt_el;
+                dt0 = dtk;
             }
         }
         match self.mechanism {
