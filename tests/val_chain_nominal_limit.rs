@@ -223,3 +223,96 @@ fn val_chain_stiff_two_points_closed_loop_reproduce_the_nominal_model() {
     }
     eprintln!("closed loop: worst length difference / bound = {worst_l:.3}, worst tension difference / bound = {worst_t:.3}");
 }
+
+#[test]
+#[ignore = "measured 2.5e-4 relative (2 m at 8.1 km, t = 5450 s) against the a-priori 1e-4: the exact potential removes 93 % of the closed-loop difference; the rest is not yet explained (validation/CHAIN.md)"]
+fn val_chain_stiff_two_points_match_the_exact_gravity_nominal_model() {
+    // The same closed-loop comparison, against the nominal model with the exact potential (16)-(17)
+    // (the automatic-differentiation path, `Gravity::Exact`) instead of the expansion (18). What remains
+    // different: the chain's free centre of mass (its altitude moves by ~1e2 m: 3 dR/R_c ~ 4e-5 in the tidal
+    // force), the reel inertia (m_i/M_e = 1.7e-4 on the tension), the stretch (1.4e-8) and the damping's
+    // slow tension (~1e-5 N out of 0.5 N). Bound on the length: 1e-4 relative (set before the run).
+    use tether_deploy::nominal::lagrangian::{accelerations_lagrange, Gravity};
+    use tether_deploy::nominal::tolerances;
+    use tether_deploy::solver::{integrate, Control, Events, Settings};
+    let sys = SystemParams::new(25.0, 8.0, 0.0).unwrap();
+    let orbit = Orbit::circular(Earth::default(), 800e3).unwrap();
+    let l_end = 8e3;
+    let law = Law24::new(5.0, 4.0, l_end, orbit.omega(), sys, Some(0.005), None).unwrap();
+    let t_end = 1.5 * orbit.period();
+    let tension = |y: &[f64]| law.formula(y).max(0.005);
+    // exact-gravity nominal model, dense samples every 50 s
+    let mut nominal: Vec<(f64, f64)> = Vec::new();
+    let mut next = 50.0;
+    let y0 = [0.01, 2.0, 0.0, 0.0, 0.0, 0.0];
+    integrate(
+        |_t, y, dy| {
+            let yy = [y[0], y[1], y[2], y[3], y[4], y[5]];
+            let a =
+                accelerations_lagrange(&sys, &orbit, &yy, 0.0, tension(y), Gravity::Exact).unwrap();
+            dy[0] = y[1];
+            dy[1] = a[0];
+            dy[2] = y[3];
+            dy[3] = a[1];
+            dy[4] = y[5];
+            dy[5] = a[2];
+        },
+        Events::none(),
+        &y0,
+        (0.0, t_end),
+        &Settings::new(tether_deploy::solver::Tolerances {
+            rtol: 1e-10,
+            atol: tolerances(1e-10).atol[..6].to_vec(),
+        }),
+        |v| {
+            while next <= v.t {
+                nominal.push((next, v.interpolate(next).unwrap()[0]));
+                next += 50.0;
+            }
+            Control::Continue
+        },
+    )
+    .unwrap();
+    let spec = ChainSpec {
+        sys,
+        orbit,
+        params: ChainParams::new(orbit.mu(), 7.07e6, 1e6, 1e-3).unwrap(),
+        segment: l_end,
+        first_min: 0.5 * l_end,
+        n_final: 2,
+        rule: VelocityRule::Material,
+        gains: (0.0, 0.0),
+        method: ImplicitMethod::Bdf,
+        rtol: 1e-9,
+        t_end,
+        dt_out: 50.0,
+        pos_scale: 1e3,
+        vel_scale: 1.0,
+    };
+    let brake = LawBrake { law: &law };
+    let sep = Separation {
+        v0: 2.0,
+        l0: 0.01,
+        d_theta: 0.0,
+        d_beta: 0.0,
+    };
+    let run = simulate(&spec, &brake, &sep, l_end, |_| {}).unwrap();
+    let mut worst = 0.0f64;
+    for s in run.samples.iter().filter(|s| s.t > 100.0) {
+        let Some(&(_, ln)) = nominal.iter().find(|(t, _)| (t - s.t).abs() < 1e-6) else {
+            continue;
+        };
+        let d = ((s.body2[0] - s.body1[0]).powi(2)
+            + (s.body2[1] - s.body1[1]).powi(2)
+            + (s.body2[2] - s.body1[2]).powi(2))
+        .sqrt();
+        let rel = (d - ln).abs() / ln;
+        worst = worst.max(rel);
+        assert!(
+            rel <= 1e-4,
+            "t = {}: chain {d} m vs exact-gravity nominal {ln} m (rel {rel:e})",
+            s.t
+        );
+    }
+    eprintln!("chain vs exact-gravity nominal: worst relative length difference {worst:e}");
+}
