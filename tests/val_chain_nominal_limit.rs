@@ -1,15 +1,109 @@
-//! Very stiff links, two points and a weightless tether: the chain model reproduces the nominal model
-//! under the same tension history (the nominal program's F_n(t) applied open loop, no feedback).
+//! Very stiff links, two points and a weightless tether: the chain model against the nominal model, with
+//! the nominal program's F_n(t) applied open loop, and with law (24) closing the loop in both models.
 
 use tether_deploy::chain::forces::Brake;
 use tether_deploy::chain::insertion::VelocityRule;
-use tether_deploy::chain::simulate::{simulate, ChainSpec, Feedback, Separation};
+use tether_deploy::chain::simulate::{simulate, ChainRun, ChainSpec, Feedback, Sample, Separation};
 use tether_deploy::chain::ChainParams;
 use tether_deploy::control::laws::Law24;
 use tether_deploy::control::program::{NominalProgram, ProgramSpec, StopCondition};
+use tether_deploy::nominal::coefficients::m_e;
 use tether_deploy::nominal::{NominalModel, NominalState};
 use tether_deploy::params::{Earth, Orbit, SystemParams};
 use tether_deploy::solver::ImplicitMethod;
+
+/// Mechanism inertia of the comparisons, kg (1 g: small beside M_e).
+const M_I: f64 = 1e-3;
+
+/// The comparison case shared by the tests: not the paper's system (25 kg and 8 kg, weightless tether,
+/// H = 800 km), law (24) with a = 5, b = 4 to L_end = 8 km, its lower limit keeping F_n > 0 (the chain's
+/// mechanism cannot push, the nominal model can); separation at 2 m/s along the local vertical.
+struct Case {
+    sys: SystemParams,
+    orbit: Orbit,
+    l_end: f64,
+    law: Law24,
+}
+
+fn case() -> Case {
+    let sys = SystemParams::new(25.0, 8.0, 0.0).unwrap();
+    let orbit = Orbit::circular(Earth::default(), 800e3).unwrap();
+    let l_end = 8e3;
+    let law = Law24::new(5.0, 4.0, l_end, orbit.omega(), sys, Some(0.005), None).unwrap();
+    Case {
+        sys,
+        orbit,
+        l_end,
+        law,
+    }
+}
+
+impl Case {
+    /// The nominal program (second-order gravity) to `t_end`.
+    fn program(&self, t_end: f64) -> NominalProgram<'_> {
+        let s0 = NominalState {
+            l: 0.01,
+            l_dot: 2.0,
+            theta: 0.0,
+            theta_dot: 0.0,
+            beta: 0.0,
+            beta_dot: 0.0,
+        };
+        let spec = ProgramSpec {
+            stop: StopCondition::Time,
+            t0: 0.005,
+            t_max: t_end,
+            rtol: 1e-11,
+        };
+        NominalProgram::build(
+            &NominalModel::new(self.sys, self.orbit),
+            &self.law,
+            &s0,
+            &spec,
+        )
+        .unwrap()
+    }
+
+    /// The two-point chain (c = 7.07e6 N, link damping `damping` N s) braked by `brake` to `t_end`.
+    fn run(&self, brake: &dyn Brake, damping: f64, t_end: f64) -> ChainRun {
+        let spec = ChainSpec {
+            sys: self.sys,
+            orbit: self.orbit,
+            params: ChainParams::new(self.orbit.mu(), 7.07e6, damping, M_I).unwrap(),
+            segment: self.l_end,
+            first_min: 0.5 * self.l_end,
+            n_final: 2,
+            rule: VelocityRule::Material,
+            gains: (0.0, 0.0),
+            method: ImplicitMethod::Bdf,
+            rtol: 1e-9,
+            t_end,
+            dt_out: 50.0,
+            pos_scale: 1e3,
+            vel_scale: 1.0,
+        };
+        let sep = Separation {
+            v0: 2.0,
+            l0: 0.01,
+            d_theta: 0.0,
+            d_beta: 0.0,
+        };
+        simulate(&spec, brake, &sep, self.l_end, |_| {}).unwrap()
+    }
+
+    /// The a-priori bound 3 L / R_c on the relative length difference (L floored at 1 km).
+    fn bound(&self, l: f64) -> f64 {
+        3.0 * l.max(1e3) / self.orbit.radius()
+    }
+}
+
+/// Distance between the two bodies of a sample, m.
+fn body_distance(s: &Sample) -> f64 {
+    ((s.body2[0] - s.body1[0]).powi(2)
+        + (s.body2[1] - s.body1[1]).powi(2)
+        + (s.body2[2] - s.body1[2]).powi(2))
+    .sqrt()
+}
 
 #[test]
 #[ignore = "chain vs nominal differ by up to 6e-3 relative in L, above the 3 L/R_c estimate and not scaling with L/R_c: cause not found yet (validation/CHAIN.md)"]
@@ -29,72 +123,23 @@ fn val_chain_stiff_two_points_reproduce_the_nominal_model() {
     // MEASURED (not yet explained, validation/CHAIN.md): the relative difference reaches 3.4e-3 at 4750 s
     // and 6.0e-3 at 5150 s with L_end = 8 km, 1.3e-3 with L_end = 2 km and 3.0e-3 with L_end = 500 m: it does
     // not scale with L / R_c, so it is not the gravity expansion. Kept visible as an ignored test.
-    let sys = SystemParams::new(25.0, 8.0, 0.0).unwrap();
-    let orbit = Orbit::circular(Earth::default(), 800e3).unwrap();
-    let model = NominalModel::new(sys, orbit);
-    let l_end = 8e3;
-    // the lower limit keeps F_n > 0 (the chain's mechanism cannot push, the nominal model can)
-    let law = Law24::new(5.0, 4.0, l_end, orbit.omega(), sys, Some(0.005), None).unwrap();
-    let s0 = NominalState {
-        l: 0.01,
-        l_dot: 2.0,
-        theta: 0.0,
-        theta_dot: 0.0,
-        beta: 0.0,
-        beta_dot: 0.0,
-    };
-    let t_end = orbit.period();
-    let prog = NominalProgram::build(
-        &model,
-        &law,
-        &s0,
-        &ProgramSpec {
-            stop: StopCondition::Time,
-            t0: 0.005,
-            t_max: t_end,
-            rtol: 1e-11,
-        },
-    )
-    .unwrap();
-    let spec = ChainSpec {
-        sys,
-        orbit,
-        params: ChainParams::new(orbit.mu(), 7.07e6, 500.0, 1e-3).unwrap(),
-        segment: l_end,
-        first_min: 0.5 * l_end,
-        n_final: 2,
-        rule: VelocityRule::Material,
-        gains: (0.0, 0.0),
-        method: ImplicitMethod::Bdf,
-        rtol: 1e-9,
-        t_end,
-        dt_out: 50.0,
-        pos_scale: 1e3,
-        vel_scale: 1.0,
-    };
+    let c = case();
+    let t_end = c.orbit.period();
+    let prog = c.program(t_end);
     let open_loop = Feedback {
         program: &prog,
         p_l: 0.0,
         p_v: 0.0,
         rho: 0.0,
     };
-    let sep = Separation {
-        v0: 2.0,
-        l0: 0.01,
-        d_theta: 0.0,
-        d_beta: 0.0,
-    };
-    let run = simulate(&spec, &open_loop, &sep, l_end, |_| {}).unwrap();
+    let run = c.run(&open_loop, 500.0, t_end);
     assert!(run.insertions.is_empty());
     let mut worst = 0.0f64;
     for s in run.samples.iter().filter(|s| s.t > 100.0) {
         let p = prog.at(s.t);
-        let d = ((s.body2[0] - s.body1[0]).powi(2)
-            + (s.body2[1] - s.body1[1]).powi(2)
-            + (s.body2[2] - s.body1[2]).powi(2))
-        .sqrt();
+        let d = body_distance(s);
         let rel = (d - p.l()).abs() / p.l();
-        let bound = 3.0 * p.l().max(1e3) / orbit.radius();
+        let bound = c.bound(p.l());
         worst = worst.max(rel / bound);
         assert!(
             rel <= bound,
@@ -150,67 +195,19 @@ fn val_chain_stiff_two_points_closed_loop_reproduce_the_nominal_model() {
     // the nominal model with `Gravity::Exact` can give next); the tension differs from F_n by up to ~1e-3 relative
     // (e.g. 5e-6 N below F_min = 0.005 N at t = 500 s), more than the reel inertia explains (~1e-6 N). The
     // tension is therefore printed, not asserted, until the cause is found (validation/CHAIN.md).
-    let sys = SystemParams::new(25.0, 8.0, 0.0).unwrap();
-    let orbit = Orbit::circular(Earth::default(), 800e3).unwrap();
-    let model = NominalModel::new(sys, orbit);
-    let l_end = 8e3;
-    let law = Law24::new(5.0, 4.0, l_end, orbit.omega(), sys, Some(0.005), None).unwrap();
-    let s0 = NominalState {
-        l: 0.01,
-        l_dot: 2.0,
-        theta: 0.0,
-        theta_dot: 0.0,
-        beta: 0.0,
-        beta_dot: 0.0,
-    };
-    let t_end = 1.5 * orbit.period();
-    let prog = NominalProgram::build(
-        &model,
-        &law,
-        &s0,
-        &ProgramSpec {
-            stop: StopCondition::Time,
-            t0: 0.005,
-            t_max: t_end,
-            rtol: 1e-11,
-        },
-    )
-    .unwrap();
-    let spec = ChainSpec {
-        sys,
-        orbit,
-        params: ChainParams::new(orbit.mu(), 7.07e6, 1e6, 1e-3).unwrap(),
-        segment: l_end,
-        first_min: 0.5 * l_end,
-        n_final: 2,
-        rule: VelocityRule::Material,
-        gains: (0.0, 0.0),
-        method: ImplicitMethod::Bdf,
-        rtol: 1e-9,
-        t_end,
-        dt_out: 50.0,
-        pos_scale: 1e3,
-        vel_scale: 1.0,
-    };
-    let brake = LawBrake { law: &law };
-    let sep = Separation {
-        v0: 2.0,
-        l0: 0.01,
-        d_theta: 0.0,
-        d_beta: 0.0,
-    };
-    let run = simulate(&spec, &brake, &sep, l_end, |_| {}).unwrap();
+    let c = case();
+    let t_end = 1.5 * c.orbit.period();
+    let prog = c.program(t_end);
+    let run = c.run(&LawBrake { law: &c.law }, 1e6, t_end);
+    let reel = 3.0 * M_I / m_e(&c.sys, c.l_end);
     let (mut worst_l, mut worst_t) = (0.0f64, 0.0f64);
     for s in run.samples.iter().filter(|s| s.t > 100.0) {
         let p = prog.at(s.t);
-        let d = ((s.body2[0] - s.body1[0]).powi(2)
-            + (s.body2[1] - s.body1[1]).powi(2)
-            + (s.body2[2] - s.body1[2]).powi(2))
-        .sqrt();
-        let bound = 3.0 * p.l().max(1e3) / orbit.radius();
+        let d = body_distance(s);
+        let bound = c.bound(p.l());
         let rel_l = (d - p.l()).abs() / p.l();
         let rel_t = (s.t0 - p.f_n).abs() / p.f_n;
-        let bound_t = bound + 3.0 * 1e-3 / (25.0 * 8.0 / 33.0);
+        let bound_t = bound + reel;
         worst_l = worst_l.max(rel_l / bound);
         worst_t = worst_t.max(rel_t / bound_t);
         assert!(
@@ -235,12 +232,11 @@ fn val_chain_stiff_two_points_match_the_exact_gravity_nominal_model() {
     use tether_deploy::nominal::lagrangian::{accelerations_lagrange, Gravity};
     use tether_deploy::nominal::tolerances;
     use tether_deploy::solver::{integrate, Control, Events, Settings};
-    let sys = SystemParams::new(25.0, 8.0, 0.0).unwrap();
-    let orbit = Orbit::circular(Earth::default(), 800e3).unwrap();
-    let l_end = 8e3;
-    let law = Law24::new(5.0, 4.0, l_end, orbit.omega(), sys, Some(0.005), None).unwrap();
+    let c = case();
+    let (sys, orbit) = (c.sys, c.orbit);
     let t_end = 1.5 * orbit.period();
-    let tension = |y: &[f64]| law.formula(y).max(0.005);
+    let brake = LawBrake { law: &c.law };
+    let tension = |y: &[f64]| brake.force(0.0, y[0], y[1]);
     // exact-gravity nominal model, dense samples every 50 s
     let mut nominal: Vec<(f64, f64)> = Vec::new();
     let mut next = 50.0;
@@ -273,39 +269,13 @@ fn val_chain_stiff_two_points_match_the_exact_gravity_nominal_model() {
         },
     )
     .unwrap();
-    let spec = ChainSpec {
-        sys,
-        orbit,
-        params: ChainParams::new(orbit.mu(), 7.07e6, 1e6, 1e-3).unwrap(),
-        segment: l_end,
-        first_min: 0.5 * l_end,
-        n_final: 2,
-        rule: VelocityRule::Material,
-        gains: (0.0, 0.0),
-        method: ImplicitMethod::Bdf,
-        rtol: 1e-9,
-        t_end,
-        dt_out: 50.0,
-        pos_scale: 1e3,
-        vel_scale: 1.0,
-    };
-    let brake = LawBrake { law: &law };
-    let sep = Separation {
-        v0: 2.0,
-        l0: 0.01,
-        d_theta: 0.0,
-        d_beta: 0.0,
-    };
-    let run = simulate(&spec, &brake, &sep, l_end, |_| {}).unwrap();
+    let run = c.run(&brake, 1e6, t_end);
     let mut worst = 0.0f64;
     for s in run.samples.iter().filter(|s| s.t > 100.0) {
         let Some(&(_, ln)) = nominal.iter().find(|(t, _)| (t - s.t).abs() < 1e-6) else {
             continue;
         };
-        let d = ((s.body2[0] - s.body1[0]).powi(2)
-            + (s.body2[1] - s.body1[1]).powi(2)
-            + (s.body2[2] - s.body1[2]).powi(2))
-        .sqrt();
+        let d = body_distance(s);
         let rel = (d - ln).abs() / ln;
         worst = worst.max(rel);
         assert!(
