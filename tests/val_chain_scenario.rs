@@ -1,28 +1,7 @@
 //! Bad chain scenarios give a message naming the key and write nothing.
 
-use std::path::PathBuf;
-
-fn run_text(name: &str, text: &str) -> (bool, String, usize) {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("chain_bad_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let f = dir.join(format!("{name}.toml"));
-    std::fs::write(&f, text).unwrap();
-    let out = dir.join("out");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tether-deploy"))
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let files = std::fs::read_dir(&out).map(|d| d.count()).unwrap_or(0);
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-        files,
-    )
-}
+mod common;
+use common::assert_rejected;
 
 #[test]
 fn val_input_bad_chain_scenarios_name_the_key() {
@@ -74,13 +53,6 @@ fn val_input_bad_chain_scenarios_name_the_key() {
         ),
     ];
     for (name, text, key) in cases {
-        let (ok, err, files) = run_text(name, &text);
-        assert!(!ok, "{name} was accepted");
-        assert!(
-            err.contains(key),
-            "{name}: message does not name `{key}`: {err}"
-        );
-        assert_eq!(files, 0, "{name}: something was written");
-        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert_rejected(&format!("chain_bad_{name}"), &text, key);
     }
 }

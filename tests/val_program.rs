@@ -1,23 +1,15 @@
 //! The nominal program: switches located as events, dense output, determinism of the outputs, and the
 //! errors for bad scenario files.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::{assert_rejected, bin, run_text, separation_state, tmp};
+
+use std::path::Path;
 use tether_deploy::control::laws::{law24_mode, Law24, Relay27, TensionLaw};
 use tether_deploy::control::program::{NominalProgram, ProgramSpec, StopCondition};
 use tether_deploy::nominal::{tolerances, NominalModel, NominalState};
 use tether_deploy::params::{Earth, Orbit, SystemParams};
 use tether_deploy::solver::{Control, Events, Settings};
-
-fn s0(v0: f64) -> NominalState {
-    NominalState {
-        l: 0.01,
-        l_dot: v0,
-        theta: 0.0,
-        theta_dot: 0.0,
-        beta: 0.0,
-        beta_dot: 0.0,
-    }
-}
 
 /// A system and law that are not the paper's: heavier base, lighter tether, 3-D initial state.
 fn other_case() -> (NominalModel, Law24, NominalState) {
@@ -55,7 +47,7 @@ fn val_program_clamp_release_located_to_1e_6_s() {
         {
             let m = NominalModel::paper();
             let l = Law24::new(4.0, 4.0, 30e3, m.orbit.omega(), m.sys, Some(0.02), None).unwrap();
-            (m, l, s0(2.5))
+            (m, l, separation_state(2.5))
         },
         other_case(),
     ] {
@@ -147,7 +139,7 @@ fn val_program_relay_switch_at_t_n_and_dense_output() {
         Orbit::circular(Earth::default(), 900e3).unwrap(),
     );
     let relay = Relay27::new(0.015, 0.3, 3000.0).unwrap();
-    let s = s0(3.0);
+    let s = separation_state(3.0);
     let spec = ProgramSpec {
         stop: StopCondition::RateZero,
         t0: s.l / s.l_dot,
@@ -208,16 +200,6 @@ fn val_program_relay_switch_at_t_n_and_dense_output() {
     }
 }
 
-fn bin() -> PathBuf {
-    PathBuf::from(env!("CARGO_BIN_EXE_tether-deploy"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
 #[test]
 fn val_program_same_run_twice_gives_identical_bytes() {
     let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("paper-cases/relay27_fig4.toml");
@@ -270,31 +252,9 @@ kind = "rate_zero"
 t_max_s = 20000.0
 "#;
 
-/// Run the command line on a scenario text; return (success, stderr, files in the output folder).
-fn run_text(name: &str, text: &str) -> (bool, String, usize) {
-    let dir = tmp(&format!("bad_{name}"));
-    std::fs::create_dir_all(&dir).unwrap();
-    let f = dir.join(format!("{name}.toml"));
-    std::fs::write(&f, text).unwrap();
-    let out = dir.join("out");
-    let o = std::process::Command::new(bin())
-        .arg("run")
-        .arg(&f)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let files = std::fs::read_dir(&out).map(|d| d.count()).unwrap_or(0);
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-        files,
-    )
-}
-
 #[test]
 fn val_input_bad_scenarios_name_the_key_and_write_nothing() {
-    let (ok, _, files) = run_text("good", GOOD);
+    let (ok, _, files) = run_text("bad_good", GOOD);
     assert!(ok && files >= 3);
     let cases = [
         (
@@ -340,13 +300,6 @@ fn val_input_bad_scenarios_name_the_key_and_write_nothing() {
         ),
     ];
     for (name, text, key) in cases {
-        let (ok, err, files) = run_text(name, &text);
-        assert!(!ok, "{name} was accepted");
-        assert!(
-            err.contains(key),
-            "{name}: message does not name `{key}`: {err}"
-        );
-        assert_eq!(files, 0, "{name}: something was written");
-        assert!(!err.contains("panicked"), "{name}: panic: {err}");
+        assert_rejected(&format!("bad_{name}"), &text, key);
     }
 }

@@ -2,25 +2,24 @@
 //! consistent, infeasible data give the nearest reachable end state, and the paper's parameters stand
 //! beside ours.
 
+mod common;
+use common::separation_state;
 use tether_deploy::control::laws::Relay27;
 use tether_deploy::control::program::{NominalProgram, ProgramSpec, StopCondition};
 use tether_deploy::design::relay::{RelayError, RelayProblem};
-use tether_deploy::nominal::{NominalModel, NominalState};
+use tether_deploy::nominal::NominalModel;
 use tether_deploy::params::{Earth, Orbit, SystemParams};
 
-fn s0(v0: f64) -> NominalState {
-    NominalState {
-        l: 0.01,
-        l_dot: v0,
-        theta: 0.0,
-        theta_dot: 0.0,
-        beta: 0.0,
-        beta_dot: 0.0,
-    }
-}
-
 fn paper_problem() -> RelayProblem {
-    RelayProblem::new(NominalModel::paper(), s0(2.5), 0.02, 30e3, 20000.0, 1e-10).unwrap()
+    RelayProblem::new(
+        NominalModel::paper(),
+        separation_state(2.5),
+        0.02,
+        30e3,
+        20000.0,
+        1e-10,
+    )
+    .unwrap()
 }
 
 /// Not the paper's: heavier tether, other orbit and end length.
@@ -29,7 +28,7 @@ fn other_problem() -> RelayProblem {
         SystemParams::new(30.0, 12.0, 0.35e-3).unwrap(),
         Orbit::circular(Earth::default(), 650e3).unwrap(),
     );
-    RelayProblem::new(model, s0(3.0), 0.015, 20e3, 20000.0, 1e-10).unwrap()
+    RelayProblem::new(model, separation_state(3.0), 0.015, 20e3, 20000.0, 1e-10).unwrap()
 }
 
 /// Re-run the relay program independently and return (L, V, t) where V returns to zero.
@@ -126,10 +125,25 @@ fn val_relay_infeasible_data_give_the_nearest_end_state() {
         other => panic!("{other:?}"),
     }
     // bad input
-    let e = RelayProblem::new(NominalModel::paper(), s0(2.5), -0.02, 30e3, 2e4, 1e-10).unwrap_err();
+    let e = RelayProblem::new(
+        NominalModel::paper(),
+        separation_state(2.5),
+        -0.02,
+        30e3,
+        2e4,
+        1e-10,
+    )
+    .unwrap_err();
     assert_eq!(e.field, "F_min");
-    let e =
-        RelayProblem::new(NominalModel::paper(), s0(2.5), 0.02, f64::NAN, 2e4, 1e-10).unwrap_err();
+    let e = RelayProblem::new(
+        NominalModel::paper(),
+        separation_state(2.5),
+        0.02,
+        f64::NAN,
+        2e4,
+        1e-10,
+    )
+    .unwrap_err();
     assert_eq!(e.field, "L_end");
     assert!(p.solve_t_n(f64::NAN).is_err());
 }

@@ -59,3 +59,64 @@ pub fn upward_crossings(
         .unwrap();
     out
 }
+
+/// The separation state of the nominal programs in the tests: L0 = 1 cm along the local vertical at rate
+/// `v0` (m/s).
+pub fn separation_state(v0: f64) -> NominalState {
+    NominalState {
+        l: 0.01,
+        l_dot: v0,
+        theta: 0.0,
+        theta_dot: 0.0,
+        beta: 0.0,
+        beta_dot: 0.0,
+    }
+}
+
+/// The command-line binary.
+pub fn bin() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_BIN_EXE_tether-deploy"))
+}
+
+/// A fresh, empty folder `name` under the test target folder.
+pub fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Run `tether-deploy run` on a scenario text written to a fresh folder `name`; return (success, stderr,
+/// number of files in the output folder).
+pub fn run_text(name: &str, text: &str) -> (bool, String, usize) {
+    let dir = tmp(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join(format!("{name}.toml"));
+    std::fs::write(&f, text).unwrap();
+    let out = dir.join("out");
+    let o = std::process::Command::new(bin())
+        .arg("run")
+        .arg(&f)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let files = std::fs::read_dir(&out).map(|d| d.count()).unwrap_or(0);
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        files,
+    )
+}
+
+/// The scenario text `name` is rejected with a message that names `key`, without a panic, and nothing is
+/// written.
+pub fn assert_rejected(name: &str, text: &str, key: &str) {
+    let (ok, err, files) = run_text(name, text);
+    assert!(!ok, "{name} was accepted");
+    assert!(
+        err.contains(key),
+        "{name}: message does not name `{key}`: {err}"
+    );
+    assert_eq!(files, 0, "{name}: something was written");
+    assert!(!err.contains("panicked"), "{name}: panic: {err}");
+}
