@@ -10,6 +10,9 @@ use tether_deploy::control::program::NominalProgram;
 use tether_deploy::scenario::Scenario;
 use tether_deploy::solver::ImplicitMethod;
 
+/// Points when fully deployed: 3 km segments of the 30 km tether.
+const N_FINAL: usize = 11;
+
 fn run(rule: VelocityRule) -> (tether_deploy::chain::simulate::ChainRun, f64, f64, f64) {
     let path = format!("{}/paper-cases/law24_fig2.toml", env!("CARGO_MANIFEST_DIR"));
     let ns = Scenario::load(std::path::Path::new(&path))
@@ -17,14 +20,14 @@ fn run(rule: VelocityRule) -> (tether_deploy::chain::simulate::ChainRun, f64, f6
         .nominal()
         .unwrap();
     let prog = NominalProgram::build(&ns.model, ns.law.as_ref(), &ns.initial, &ns.spec).unwrap();
-    let seg = 3000.0;
+    let seg = ns.l_end / (N_FINAL - 1) as f64;
     let spec = ChainSpec {
         sys: ns.model.sys,
         orbit: ns.model.orbit,
         params: ChainParams::new(ns.model.orbit.mu(), 7070.0, 0.0, 0.3).unwrap(),
         segment: seg,
         first_min: 0.01 * seg,
-        n_final: 11,
+        n_final: N_FINAL,
         rule,
         gains: (0.243, 7.824),
         method: ImplicitMethod::Bdf,
@@ -89,8 +92,9 @@ fn val_paper_chain_law24_ideal_separation_final_errors() {
         run.switches.len()
     );
     assert!(dl.abs() < 10.0 && dv.abs() < 0.1);
-    assert_eq!(run.insertions.len(), 9);
-    assert_eq!(last.n, 11);
+    // the chain starts with two points and gains one at each insertion
+    assert_eq!(run.insertions.len(), N_FINAL - 2);
+    assert_eq!(last.n, N_FINAL);
     // energy balance over the whole run: E + W_brake + W_rest - (insertion changes) = E(0); the integration
     // tolerance (rtol 1e-8 on metre-scale relative coordinates) leaves ~1e-3 J; the terms are ~1e3 J
     let e0 = run.samples[0].energy;
