@@ -6,7 +6,6 @@ use tether_deploy::chain::simulate::*;
 use tether_deploy::chain::ChainParams;
 use tether_deploy::control::program::NominalProgram;
 use tether_deploy::scenario::Scenario;
-use tether_deploy::solver::ImplicitMethod;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let case = &args[1];
@@ -18,6 +17,9 @@ fn main() {
         VelocityRule::Interpolated
     };
     let mi: f64 = args.get(5).map(|s| s.parse().unwrap()).unwrap_or(0.3);
+    let gs: f64 = std::env::var("GAINS_SCALE")
+        .map(|s| s.parse().unwrap())
+        .unwrap_or(1.0);
     let sc = Scenario::load(std::path::Path::new(case)).unwrap();
     let ns = sc.nominal().unwrap();
     let prog = NominalProgram::build(&ns.model, ns.law.as_ref(), &ns.initial, &ns.spec).unwrap();
@@ -34,18 +36,30 @@ fn main() {
             * seg,
         n_final,
         rule,
-        gains: (0.243, 7.824),
-        method: ImplicitMethod::Bdf,
-        rtol: 1e-8,
+        gains: (0.243 * gs, 7.824 * gs),
+        method: ChainMethod::from_names(
+            &std::env::var("METHOD").unwrap_or("esdirk34".into()),
+            if std::env::var("DENSE").is_ok() {
+                "dense"
+            } else {
+                "sparse"
+            },
+        )
+        .expect("METHOD: esdirk34, tr_bdf2, bdf or tsit45"),
+        rtol: std::env::var("RTOL")
+            .map(|s| s.parse().unwrap())
+            .unwrap_or(1e-8),
         t_end: prog.t_end(),
         dt_out: 20.0,
-        pos_scale: 1e3,
+        pos_scale: std::env::var("POS")
+            .map(|s| s.parse().unwrap())
+            .unwrap_or(1e3),
         vel_scale: 1.0,
     };
     let fb = Feedback {
         program: &prog,
-        p_l: 0.243,
-        p_v: 7.824,
+        p_l: 0.243 * gs,
+        p_v: 7.824 * gs,
         rho: ns.model.sys.rho(),
     };
     let sep = Separation {
@@ -55,7 +69,20 @@ fn main() {
         d_beta: 0.0,
     };
     let t0 = std::time::Instant::now();
-    let r = simulate(&spec, &fb, &sep, 30e3, |_| {}).unwrap();
+    let mut ts: Vec<f64> = Vec::new();
+    let r = simulate(&spec, &fb, &sep, 30e3, |t| ts.push(t)).unwrap();
+    if std::env::var("STEPS").is_ok() {
+        let mut w = 0.0;
+        let mut cnt = 0;
+        for t in &ts {
+            while *t >= w + 500.0 {
+                println!("t {w:6.0}-{:6.0}: {cnt} steps", w + 500.0);
+                w += 500.0;
+                cnt = 0;
+            }
+            cnt += 1;
+        }
+    }
     let s = r.samples.last().unwrap();
     let p = prog.at(s.t);
     let (mut maxdl, mut maxdv, mut maxalt): (f64, f64, f64) = (0.0, 0.0, 0.0);
@@ -80,6 +107,6 @@ fn main() {
     let e = tether_deploy::nominal::lagrangian::tether_direction_orbital(p.y[2], p.y[4]);
     let nom = [-e[0] * p.l(), -e[1] * p.l(), -e[2] * p.l()];
     let off = ((xr - nom[0]).powi(2) + (yt - nom[1]).powi(2) + (d[2] - nom[2]).powi(2)).sqrt();
-    println!("{case} seg {seg} dtheta {dth} {rule:?} m_i {mi}: {:?}; final dL {:.2} m dV {:.4} m/s; max dL {:.1} m max dV {:.3} m/s; end body offset from nominal {:.1} m; max CM altitude dev {:.1} m; insertions {} switches {}",
-      t0.elapsed(), s.l - p.l(), s.v_l - p.v(), maxdl, maxdv, off, maxalt, r.insertions.len(), r.switches.len());
+    println!("{case} seg {seg} dtheta {dth} {rule:?} m_i {mi}: {:?}; final dL {:.2} m dV {:.4} m/s; max dL {:.1} m max dV {:.3} m/s; end body offset from nominal {:.1} m; max CM altitude dev {:.1} m; insertions {} switches {} steps {}",
+      t0.elapsed(), s.l - p.l(), s.v_l - p.v(), maxdl, maxdv, off, maxalt, r.insertions.len(), r.switches.len(), r.steps);
 }

@@ -355,9 +355,12 @@ pub struct ChainSection {
     /// Velocity rule of new points: "material" (default) or "interpolated".
     #[serde(default)]
     pub velocity_rule: Option<String>,
-    /// Implicit method: "bdf" (default), "tr_bdf2", "esdirk34".
+    /// Integration method: "esdirk34" (default), "tr_bdf2", "bdf", or the explicit "tsit45".
     #[serde(default)]
     pub method: Option<String>,
+    /// Linear algebra of the implicit method: "sparse" (default) or "dense".
+    #[serde(default)]
+    pub linear_algebra: Option<String>,
     /// Relative tolerance (default 1e-8).
     #[serde(default = "default_chain_rtol")]
     pub rtol: f64,
@@ -732,8 +735,8 @@ impl Scenario {
     /// Validate a chain scenario (kind = "chain") and convert it to SI.
     pub fn chain(&self) -> Result<ChainScenario, ScenarioError> {
         use crate::chain::insertion::VelocityRule;
-        use crate::chain::simulate::{ChainSpec, Separation};
-        use crate::solver::ImplicitMethod;
+        use crate::chain::simulate::{ChainMethod, ChainSpec, Separation};
+
         let ve = value_err(&self.path);
         let nominal = self.nominal()?;
         let c = self
@@ -780,19 +783,16 @@ impl Scenario {
                 })
             }
         };
-        let method = match c.method.as_deref() {
-            None | Some("bdf") => ImplicitMethod::Bdf,
-            Some("tr_bdf2") => ImplicitMethod::TrBdf2,
-            Some("esdirk34") => ImplicitMethod::Esdirk34,
-            Some(o) => {
-                return Err(ScenarioError::Parse {
-                    path: self.path.clone(),
-                    message: format!(
-                        "chain.method = `{o}`: expected \"bdf\", \"tr_bdf2\" or \"esdirk34\""
-                    ),
-                })
-            }
-        };
+        let (mname, lname) = (
+            c.method.as_deref().unwrap_or("esdirk34"),
+            c.linear_algebra.as_deref().unwrap_or("sparse"),
+        );
+        let method = ChainMethod::from_names(mname, lname).ok_or_else(|| ScenarioError::Parse {
+            path: self.path.clone(),
+            message: format!(
+                "chain.method = `{mname}`, chain.linear_algebra = `{lname}`: expected method \"esdirk34\", \"tr_bdf2\", \"bdf\" or \"tsit45\" and linear_algebra \"sparse\" or \"dense\""
+            ),
+        })?;
         for (k, v) in [
             ("chain.d_theta_deg", c.d_theta_deg),
             ("chain.d_beta_deg", c.d_beta_deg),

@@ -11,7 +11,10 @@
 //! dense output to about 100 machine epsilons of t (so about 1e-12 s at t ~ 1e4 s) and the solver is moved
 //! back to that instant before the root is reported.
 
-use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
+use diffsol::{
+    FaerSparseLU, FaerSparseMat, NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod,
+    OdeSolverStopReason, Vector,
+};
 use thiserror::Error;
 
 /// Failure of an integration, with the time and the state where it happened.
@@ -161,6 +164,21 @@ pub struct Settings {
     pub h0: f64,
     /// Largest number of accepted steps before the integration fails.
     pub max_steps: usize,
+    /// Storage and factorization of the Jacobian in the implicit methods (unused by the explicit one).
+    pub linear: LinearAlgebra,
+}
+
+/// How the implicit methods store and factorize the Newton matrix I - h gamma J.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinearAlgebra {
+    /// Dense matrix (nalgebra) and dense LU: O(N^3) per factorization, every column of J from one
+    /// Jacobian-vector product.
+    Dense,
+    /// Sparse matrix and sparse LU (faer): the sparsity pattern is found once per integration by
+    /// propagating NaN through the Jacobian-vector product, and J is assembled from one product per colour
+    /// of the column-intersection graph. The pattern must not change during the integration, so the
+    /// Jacobian-vector product must keep structurally possible entries even where they vanish.
+    Sparse,
 }
 
 impl Settings {
@@ -170,6 +188,7 @@ impl Settings {
             tol,
             h0: 1e-3,
             max_steps: 1_000_000,
+            linear: LinearAlgebra::Dense,
         }
     }
 }
@@ -264,7 +283,8 @@ pub enum ImplicitMethod {
 }
 
 /// As [`integrate`], with an implicit method for stiff problems and the Jacobian supplied as a
-/// Jacobian-vector product `jvp(t, y, v, jv)` (diffsol forms the dense Jacobian from it).
+/// Jacobian-vector product `jvp(t, y, v, jv)`; diffsol forms the Jacobian from it, dense or sparse as
+/// `settings.linear` says.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_implicit<F, J, G, O>(
     rhs: F,
@@ -293,51 +313,55 @@ where
     let y_init = y0.to_vec();
     let nr = nroots.max(1);
     let roots_ref = &roots;
-    let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
-        .t0(t0)
-        .h0(settings.h0)
-        .rtol(settings.tol.rtol)
-        .atol(atol)
-        .rhs_implicit(
-            |x: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| rhs(t, x, dy),
-            |x: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| jvp(t, x, v, jv),
-        )
-        .root(
-            |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
-                if nroots == 0 {
-                    g[0] = 1.0;
-                } else {
-                    roots_ref(t, x, g)
+    // One expansion per matrix type: diffsol's builder is generic over it, but the bounds needed to write
+    // this as a generic function span several of its traits, which change between versions.
+    macro_rules! solve_with {
+        ($mat:ty, $lu:ty) => {{
+            let mut problem = OdeBuilder::<$mat>::new()
+                .t0(t0)
+                .h0(settings.h0)
+                .rtol(settings.tol.rtol)
+                .atol(atol)
+                .rhs_implicit(
+                    |x: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| rhs(t, x, dy),
+                    |x: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| jvp(t, x, v, jv),
+                )
+                .root(
+                    |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
+                        if nroots == 0 {
+                            g[0] = 1.0;
+                        } else {
+                            roots_ref(t, x, g)
+                        }
+                    },
+                    nr,
+                )
+                .init(
+                    move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init),
+                    n,
+                )
+                .build()
+                .map_err(|e| fail(t0, y0, e))?;
+            problem.ode_options.max_number_timesteps = settings.max_steps;
+            match method {
+                ImplicitMethod::Bdf => {
+                    let s = problem.bdf::<$lu>().map_err(|e| fail(t0, y0, e))?;
+                    drive(s, roots_ref, nr, y0, span, &mut observer)
                 }
-            },
-            nr,
-        )
-        .init(
-            move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init),
-            n,
-        )
-        .build()
-        .map_err(|e| fail(t0, y0, e))?;
-    problem.ode_options.max_number_timesteps = settings.max_steps;
-    match method {
-        ImplicitMethod::Bdf => {
-            let s = problem
-                .bdf::<NalgebraLU<f64>>()
-                .map_err(|e| fail(t0, y0, e))?;
-            drive(s, roots_ref, nr, y0, span, &mut observer)
-        }
-        ImplicitMethod::TrBdf2 => {
-            let s = problem
-                .tr_bdf2::<NalgebraLU<f64>>()
-                .map_err(|e| fail(t0, y0, e))?;
-            drive(s, roots_ref, nr, y0, span, &mut observer)
-        }
-        ImplicitMethod::Esdirk34 => {
-            let s = problem
-                .esdirk34::<NalgebraLU<f64>>()
-                .map_err(|e| fail(t0, y0, e))?;
-            drive(s, roots_ref, nr, y0, span, &mut observer)
-        }
+                ImplicitMethod::TrBdf2 => {
+                    let s = problem.tr_bdf2::<$lu>().map_err(|e| fail(t0, y0, e))?;
+                    drive(s, roots_ref, nr, y0, span, &mut observer)
+                }
+                ImplicitMethod::Esdirk34 => {
+                    let s = problem.esdirk34::<$lu>().map_err(|e| fail(t0, y0, e))?;
+                    drive(s, roots_ref, nr, y0, span, &mut observer)
+                }
+            }
+        }};
+    }
+    match settings.linear {
+        LinearAlgebra::Dense => solve_with!(NalgebraMat<f64>, NalgebraLU<f64>),
+        LinearAlgebra::Sparse => solve_with!(FaerSparseMat<f64>, FaerSparseLU<f64>),
     }
 }
 
@@ -369,7 +393,7 @@ fn drive<'a, Eqn, S, G, O>(
     observer: &mut O,
 ) -> Result<Outcome, SolverError>
 where
-    Eqn: diffsol::OdeEquations<T = f64, V = diffsol::NalgebraVec<f64>> + 'a,
+    Eqn: diffsol::OdeEquations<T = f64> + 'a,
     S: OdeSolverMethod<'a, Eqn>,
     G: Fn(f64, &[f64], &mut [f64]),
     O: FnMut(&StepView<'_>) -> Control,

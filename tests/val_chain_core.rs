@@ -111,6 +111,7 @@ fn drift(
         tol: tolerances(rtol, 7.4e6, 7.5e3, model.chain.n(), e0.abs()),
         h0: 1e-3,
         max_steps: 5_000_000,
+        linear: tether_deploy::solver::LinearAlgebra::Sparse,
     };
     let obs = |v: &tether_deploy::solver::StepView<'_>| {
         de = de.max(((energy(v.y) - e0) / e0).abs());
@@ -198,6 +199,7 @@ fn val_invariant_chain_negative_control() {
         tol: tolerances(1e-12, 7.4e6, 7.5e3, 3, e0.abs()),
         h0: 1e-3,
         max_steps: 1_000_000,
+        linear: tether_deploy::solver::LinearAlgebra::Sparse,
     };
     let out = integrate(
         |t, y, dy| {
@@ -255,6 +257,7 @@ fn val_invariant_chain_release_energy_balance() {
         tol: tolerances(1e-12, 7.4e6, 7.5e3, n, e0.abs()),
         h0: 1e-3,
         max_steps: 2_000_000,
+        linear: tether_deploy::solver::LinearAlgebra::Sparse,
     };
     let out = integrate_implicit(
         |t, y, dy| model.rhs(t, y, dy),
@@ -353,6 +356,7 @@ fn val_chain_relative_coordinates_agree_with_absolute() {
         tol: tolerances(1e-9, 1e3, 1.0, 3, e0.abs()),
         h0: 1e-3,
         max_steps: 5_000_000,
+        linear: tether_deploy::solver::LinearAlgebra::Sparse,
     };
     let out = integrate_implicit(
         |t, y, dy| model.rhs(t, y, dy),
@@ -374,4 +378,59 @@ fn val_chain_relative_coordinates_agree_with_absolute() {
         / (h0[0].powi(2) + h0[1].powi(2) + h0[2].powi(2)).sqrt();
     eprintln!("relative coordinates, BDF rtol 1e-9: energy drift {de:e}, angular momentum drift {dh:e}, steps {}", out.steps);
     assert!(de <= 1e-8 && dh <= 1e-8);
+}
+
+/// The entries the NaN probe finds (the sparse Jacobian's pattern, see `solver::LinearAlgebra::Sparse`):
+/// column j is probed by a NaN in u_j.
+fn nan_pattern(model: &ChainModel, y: &[f64]) -> Vec<(usize, usize)> {
+    let nn = y.len();
+    let mut pat = Vec::new();
+    for j in 0..nn {
+        let mut u = vec![0.0; nn];
+        u[j] = f64::NAN;
+        let mut jv = vec![0.0; nn];
+        model.jvp(0.0, y, &u, &mut jv);
+        pat.extend((0..nn).filter(|&i| jv[i].is_nan()).map(|i| (i, j)));
+    }
+    pat
+}
+
+#[test]
+fn val_chain_sparsity_pattern_keeps_slack_links() {
+    // The pattern is found once per integration; a link slack at that instant may be taut later, so
+    // its entries must be in the pattern. Exact comparison: the pattern is structural (NaN or not).
+    let masses = [20.0, 0.2, 0.3, 10.0];
+    let pos = [0.0, -700.0, -1500.0, -2400.0];
+    let brake = ConstantBrake(0.05);
+    let params = ChainParams::new(MU, 7070.0, 0.0, 0.3).unwrap();
+    let pattern = |strain: f64| {
+        let (chain, y) = hanging(&masses, &pos, strain, 7.371e6, 0.0);
+        let model = ChainModel {
+            params: &params,
+            chain: &chain,
+            reference: Reference::Absolute,
+            mechanism: Mechanism::Release(&brake),
+        };
+        let mut p = nan_pattern(&model, &y);
+        p.sort();
+        p
+    };
+    let taut = pattern(1e-4);
+    let slack = pattern(-1e-4);
+    assert_eq!(
+        taut, slack,
+        "a slack chain must have the taut chain's pattern"
+    );
+    // and the pattern is sparse: each point couples to itself and its neighbours only (block
+    // tridiagonal, 6 x 6 blocks) plus the 4 mechanism/work components
+    let n = masses.len();
+    for &(i, j) in &taut {
+        if i < 6 * n && j < 6 * n {
+            assert!(
+                (i / 6).abs_diff(j / 6) <= 1,
+                "entry ({i}, {j}) couples non-neighbours"
+            );
+        }
+    }
+    assert!(taut.len() < (6 * n + 4) * (6 * n + 4) / 2);
 }

@@ -4,11 +4,11 @@
 //! insertion.
 
 use tether_deploy::chain::insertion::VelocityRule;
-use tether_deploy::chain::simulate::{simulate, ChainSpec, Feedback, Separation};
+use tether_deploy::chain::simulate::{simulate, ChainMethod, ChainSpec, Feedback, Separation};
 use tether_deploy::chain::ChainParams;
 use tether_deploy::control::program::NominalProgram;
 use tether_deploy::scenario::Scenario;
-use tether_deploy::solver::ImplicitMethod;
+use tether_deploy::solver::{ImplicitMethod, LinearAlgebra};
 
 /// Points when fully deployed: 3 km segments of the 30 km tether.
 const N_FINAL: usize = 11;
@@ -30,7 +30,7 @@ fn run(rule: VelocityRule) -> (tether_deploy::chain::simulate::ChainRun, f64, f6
         n_final: N_FINAL,
         rule,
         gains: (0.243, 7.824),
-        method: ImplicitMethod::Bdf,
+        method: ChainMethod::Implicit(ImplicitMethod::Bdf, LinearAlgebra::Sparse),
         rtol: 1e-8,
         t_end: prog.t_end(),
         dt_out: 100.0,

@@ -3,14 +3,16 @@
 
 use tether_deploy::chain::forces::Brake;
 use tether_deploy::chain::insertion::VelocityRule;
-use tether_deploy::chain::simulate::{simulate, ChainRun, ChainSpec, Feedback, Sample, Separation};
+use tether_deploy::chain::simulate::{
+    simulate, ChainMethod, ChainRun, ChainSpec, Feedback, Sample, Separation,
+};
 use tether_deploy::chain::ChainParams;
 use tether_deploy::control::laws::Law24;
 use tether_deploy::control::program::{NominalProgram, ProgramSpec, StopCondition};
 use tether_deploy::nominal::coefficients::m_e;
 use tether_deploy::nominal::{NominalModel, NominalState};
 use tether_deploy::params::{Earth, Orbit, SystemParams};
-use tether_deploy::solver::ImplicitMethod;
+use tether_deploy::solver::{ImplicitMethod, LinearAlgebra};
 
 /// Mechanism inertia of the comparisons, kg (1 g: small beside M_e).
 const M_I: f64 = 1e-3;
@@ -75,7 +77,7 @@ impl Case {
             n_final: 2,
             rule: VelocityRule::Material,
             gains: (0.0, 0.0),
-            method: ImplicitMethod::Bdf,
+            method: ChainMethod::Implicit(ImplicitMethod::Bdf, LinearAlgebra::Sparse),
             rtol: 1e-9,
             t_end,
             dt_out: 50.0,

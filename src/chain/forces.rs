@@ -225,9 +225,10 @@ impl ChainModel<'_> {
             let rest = self.chain.rest(k, y[il]);
             let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
             let d = norm(dr);
-            if d < rest {
-                continue;
-            }
+            // A slack link contributes nothing, but its entries are kept (multiplied by 0) rather than
+            // skipped: the sparse Jacobian's pattern is found once per integration by propagating NaN
+            // through this product, and a link that is slack then may be taut later.
+            let taut = if d < rest { 0.0 } else { 1.0 };
             let e = [dr[0] / d, dr[1] / d, dr[2] / d];
             let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
             let udr = sub(v3(u, ir(k + 1)), v3(u, ir(k)));
@@ -258,7 +259,7 @@ impl ChainModel<'_> {
             } else {
                 (0.0, 0.0)
             };
-            let (tk, dtk) = (t_el + t_d, dt_el + dt_d);
+            let (tk, dtk) = (taut * (t_el + t_d), taut * (dt_el + dt_d));
             // d e = (udr - e (e . udr)) / d
             let mut df = [0.0; 3];
             for j in 0..3 {
@@ -269,7 +270,7 @@ impl ChainModel<'_> {
                 out[iv(k + 1) + j] -= df[j] / self.chain.masses[k + 1];
             }
             if k == 0 {
-                dt0e = dt_el;
+                dt0e = taut * dt_el;
                 dt0 = dtk;
             }
         }

@@ -16,7 +16,8 @@ use super::{idx_l, tolerances, Chain, ChainParams};
 use crate::control::program::NominalProgram;
 use crate::params::{Orbit, ParamError, SystemParams};
 use crate::solver::{
-    integrate_implicit, Control, Events, ImplicitMethod, Settings, SolverError, StopReason,
+    integrate, integrate_implicit, Control, Events, ImplicitMethod, LinearAlgebra, Settings,
+    SolverError, StopReason,
 };
 use thiserror::Error;
 
@@ -94,8 +95,8 @@ pub struct ChainSpec {
     pub rule: VelocityRule,
     /// Feedback gains (N/m, N s/m).
     pub gains: (f64, f64),
-    /// Implicit method.
-    pub method: ImplicitMethod,
+    /// Integration method.
+    pub method: ChainMethod,
     /// Relative tolerance.
     pub rtol: f64,
     /// End time, s.
@@ -106,6 +107,58 @@ pub struct ChainSpec {
     pub pos_scale: f64,
     /// Scale of the relative velocities for the absolute tolerance, m/s.
     pub vel_scale: f64,
+}
+
+/// How the chain is integrated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChainMethod {
+    /// A stiff implicit method with the Jacobian from [`ChainModel::jvp`], dense or sparse.
+    Implicit(ImplicitMethod, LinearAlgebra),
+    /// The explicit Tsitouras 5(4) pair, for comparison: its step is bounded by the highest axial
+    /// frequency of the chain (the short first link after an insertion), not by accuracy.
+    Explicit,
+}
+
+impl ChainMethod {
+    /// The default, chosen on the work-precision comparison in `validation/CHAIN.md`: ESDIRK34 with the
+    /// sparse Jacobian.
+    pub const DEFAULT: ChainMethod =
+        ChainMethod::Implicit(ImplicitMethod::Esdirk34, LinearAlgebra::Sparse);
+
+    /// Parse the scenario's names: "esdirk34", "tr_bdf2", "bdf", "tsit45" with "sparse" or "dense".
+    pub fn from_names(method: &str, linear: &str) -> Option<ChainMethod> {
+        let la = match linear {
+            "sparse" => LinearAlgebra::Sparse,
+            "dense" => LinearAlgebra::Dense,
+            _ => return None,
+        };
+        Some(match method {
+            "esdirk34" => ChainMethod::Implicit(ImplicitMethod::Esdirk34, la),
+            "tr_bdf2" => ChainMethod::Implicit(ImplicitMethod::TrBdf2, la),
+            "bdf" => ChainMethod::Implicit(ImplicitMethod::Bdf, la),
+            "tsit45" => ChainMethod::Explicit,
+            _ => return None,
+        })
+    }
+
+    /// A short label, e.g. "ESDIRK34 (sparse)".
+    pub fn label(&self) -> String {
+        match self {
+            ChainMethod::Implicit(m, la) => {
+                let m = match m {
+                    ImplicitMethod::Bdf => "BDF",
+                    ImplicitMethod::TrBdf2 => "TR-BDF2",
+                    ImplicitMethod::Esdirk34 => "ESDIRK34",
+                };
+                let la = match la {
+                    LinearAlgebra::Sparse => "sparse",
+                    LinearAlgebra::Dense => "dense",
+                };
+                format!("{m} ({la})")
+            }
+            ChainMethod::Explicit => "Tsit45 (explicit)".to_string(),
+        }
+    }
 }
 
 /// One logged sample.
@@ -366,6 +419,7 @@ pub fn simulate(
             tol: tolerances(spec.rtol, spec.pos_scale, spec.vel_scale, n, e_scale),
             h0: 1e-4,
             max_steps: 20_000_000,
+            linear: LinearAlgebra::Sparse,
         };
         let mut next_out = run
             .samples
@@ -376,25 +430,36 @@ pub fn simulate(
             next_out = spec.dt_out;
         }
         let mut samples = Vec::new();
-        let out = integrate_implicit(
-            |tt, yy, dy| model.rhs(tt, yy, dy),
-            |tt, yy, u, jv| model.jvp(tt, yy, u, jv),
-            Events { roots, count: 3 },
-            &y,
-            (t, spec.t_end),
-            &settings,
-            spec.method,
-            |v| {
-                while next_out <= v.t {
-                    if let Ok(yq) = v.interpolate(next_out) {
-                        samples.push(sample(&model, next_out, &yq, w_insert, mode));
-                    }
-                    next_out += spec.dt_out;
+        let mut observer = |v: &crate::solver::StepView<'_>| {
+            while next_out <= v.t {
+                if let Ok(yq) = v.interpolate(next_out) {
+                    samples.push(sample(&model, next_out, &yq, w_insert, mode));
                 }
-                progress(v.t);
-                Control::Continue
-            },
-        )
+                next_out += spec.dt_out;
+            }
+            progress(v.t);
+            Control::Continue
+        };
+        let out = match spec.method {
+            ChainMethod::Implicit(method, linear) => integrate_implicit(
+                |tt, yy, dy| model.rhs(tt, yy, dy),
+                |tt, yy, u, jv| model.jvp(tt, yy, u, jv),
+                Events { roots, count: 3 },
+                &y,
+                (t, spec.t_end),
+                &Settings { linear, ..settings },
+                method,
+                &mut observer,
+            ),
+            ChainMethod::Explicit => integrate(
+                |tt, yy, dy| model.rhs(tt, yy, dy),
+                Events { roots, count: 3 },
+                &y,
+                (t, spec.t_end),
+                &settings,
+                &mut observer,
+            ),
+        }
         .map_err(|source| ChainError::Solver { n, source })?;
         run.samples.extend(samples);
         run.steps += out.steps;
