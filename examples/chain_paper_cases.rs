@@ -27,7 +27,15 @@ fn main() {
     let spec = ChainSpec {
         sys: ns.model.sys,
         orbit: ns.model.orbit,
-        params: ChainParams::new(ns.model.orbit.mu(), 7070.0, 0.0, mi).unwrap(),
+        params: ChainParams::new(
+            ns.model.orbit.mu(),
+            7070.0,
+            std::env::var("DAMP")
+                .map(|s| s.parse().unwrap())
+                .unwrap_or(0.0),
+            mi,
+        )
+        .unwrap(),
         segment: seg,
         first_min: args
             .get(6)
@@ -37,6 +45,9 @@ fn main() {
         n_final,
         rule,
         gains: (0.243 * gs, 7.824 * gs),
+        f_min: std::env::var("FMIN")
+            .map(|s| s.parse().unwrap())
+            .unwrap_or(0.0),
         method: ChainMethod::from_names(
             &std::env::var("METHOD").unwrap_or("esdirk34".into()),
             if std::env::var("DENSE").is_ok() {
@@ -51,6 +62,7 @@ fn main() {
             .unwrap_or(1e-8),
         t_end: prog.t_end(),
         dt_out: 20.0,
+        points_every: 0,
         pos_scale: std::env::var("POS")
             .map(|s| s.parse().unwrap())
             .unwrap_or(1e3),

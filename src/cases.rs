@@ -34,6 +34,22 @@ pub const QUANTITIES: &[(&str, &str)] = &[
     ("end_body_distance_km", "the same at the main run's end time, km"),
 ];
 
+/// The quantities of a chain scenario (`crate::report::chain_quantities`): "ideal_" ones from the run with
+/// ideal separation, the others from the run as written (with its separation error).
+pub const CHAIN_QUANTITIES: &[(&str, &str)] = &[
+    ("ideal_final_length_error_abs_m", "|l - L| at the end, ideal separation, m"),
+    ("ideal_final_rate_error_abs_m_per_s", "|V_l - V| at the end, ideal separation, m/s"),
+    ("ideal_max_length_error_m", "max over time of |l - L|, ideal separation, m"),
+    ("ideal_max_rate_error_m_per_s", "max over time of |V_l - V|, ideal separation, m/s"),
+    ("ideal_end_body_offset_km", "distance of body 2 (relative to body 1, orbital axes) from its nominal position at the end, ideal separation, km"),
+    ("final_length_error_abs_m", "|l - L| at the end, with the separation error, m"),
+    ("max_length_error_m", "max over time of |l - L|, with the separation error, m"),
+    ("max_rate_error_m_per_s", "max over time of |V_l - V|, with the separation error, m/s"),
+    ("end_body_offset_km", "end point's distance from its nominal position, with the separation error, km"),
+    ("final_swing_in_plane_deg", "in-plane libration amplitude at the end, with the separation error, deg"),
+    ("max_cm_altitude_deviation_km", "max over time and both runs of the centre of mass's altitude deviation from the initial orbit, km"),
+];
+
 /// Failure of a case.
 #[derive(Debug, Error)]
 pub enum CaseError {

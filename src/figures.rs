@@ -231,7 +231,6 @@ pub fn fig5(
     ideal: &crate::chain::simulate::ChainRun,
     perturbed: &crate::chain::simulate::ChainRun,
     perturbed_label: &str,
-    omega: f64,
     path: &Path,
 ) -> Result<(), PlotError> {
     use crate::chain::output::{end_body_relative, nominal_end_body_relative};
@@ -247,7 +246,7 @@ pub fn fig5(
         r.samples
             .iter()
             .map(|s| {
-                let b = end_body_relative(s, omega);
+                let b = end_body_relative(s);
                 (b[1] * 1e-3, b[0] * 1e-3)
             })
             .collect()
@@ -274,4 +273,222 @@ pub fn fig5(
         )
         .marker(0.0, 0.0, "body 1");
     render(&fig, path)
+}
+
+const PALETTE: [(u8, u8, u8); 6] = [
+    (0, 0, 0),
+    (200, 0, 0),
+    (0, 90, 200),
+    (0, 150, 60),
+    (160, 90, 0),
+    (130, 0, 160),
+];
+
+/// Convergence in the segment length: each measure against the segment length (km), one series per
+/// case, with each case's Richardson limit as a dashed line (`validation/` convergence study).
+pub fn convergence(
+    cases: &[(String, &crate::studies::convergence::Convergence)],
+    path: &Path,
+) -> Result<(), PlotError> {
+    use crate::plots::MarkerShape;
+    let panels = [
+        ("max_length_error_m", "max |l - L|, m"),
+        ("end_body_offset_m", "end point offset from nominal, m"),
+        ("final_length_error_m", "final l - L, m"),
+        ("swing_in_plane_deg", "final in-plane swing amplitude, deg"),
+    ];
+    let figs: Vec<Figure> = panels
+        .iter()
+        .map(|(name, label)| {
+            let mut f = Figure::new(
+                format!("{label} vs segment length"),
+                "segment length, km",
+                *label,
+            )
+            .legend(LegendPos::UpperLeft);
+            for (i, (case, c)) in cases.iter().enumerate() {
+                let col = PALETTE[i % PALETTE.len()];
+                let pts: Vec<(f64, f64)> = c
+                    .segments
+                    .iter()
+                    .zip(&c.outcomes)
+                    .map(|(s, o)| (s * 1e-3, o.measure(name)))
+                    .collect();
+                let fit = c.fits.iter().find(|(n, _)| n == name).map(|(_, e)| *e);
+                let rate = fit
+                    .and_then(|e| e.rate)
+                    .map_or("no rate".to_string(), |p| format!("p = {p:.2}"));
+                f = f.series(
+                    Series::new(format!("{case} ({rate})"), pts)
+                        .color(col.0, col.1, col.2)
+                        .markers(MarkerShape::Circle),
+                );
+                if let Some(lim) = fit.and_then(|e| e.limit) {
+                    let hmax = c.segments.iter().cloned().fold(0.0, f64::max) * 1e-3;
+                    f = f.series(
+                        Series::new("", [(0.0, lim), (hmax, lim)])
+                            .color(col.0, col.1, col.2)
+                            .dash(Dash::Dashed)
+                            .width(1),
+                    );
+                }
+            }
+            f
+        })
+        .collect();
+    render_grid(&figs, 2, path, (1600, 1200))
+}
+
+/// Work-precision diagram: error against computing time, log-log, one series per method (points at
+/// decreasing tolerance from left to right); failed runs are left out.
+pub fn work_precision(
+    title: &str,
+    points: &[crate::studies::work_precision::WorkPoint],
+    path: &Path,
+) -> Result<(), PlotError> {
+    use crate::plots::MarkerShape;
+    let shapes = [
+        MarkerShape::Circle,
+        MarkerShape::Square,
+        MarkerShape::Triangle,
+        MarkerShape::Cross,
+        MarkerShape::Circle,
+    ];
+    let mut methods: Vec<&str> = Vec::new();
+    for p in points {
+        if !methods.contains(&p.method.as_str()) {
+            methods.push(&p.method);
+        }
+    }
+    let mut f = Figure::new(
+        title,
+        "computing time (one core), s",
+        "max end-point difference from the reference, m",
+    )
+    .log_x(true)
+    .log_y(true)
+    .size(1100, 800)
+    .legend(LegendPos::UpperRight);
+    for (i, m) in methods.iter().enumerate() {
+        let col = PALETTE[i % PALETTE.len()];
+        let pts: Vec<(f64, f64)> = points
+            .iter()
+            .filter(|p| p.method == *m && p.error_m.is_finite() && p.wall_s.is_finite())
+            .map(|p| (p.wall_s, p.error_m.max(1e-6)))
+            .collect();
+        f = f.series(
+            Series::new(*m, pts)
+                .color(col.0, col.1, col.2)
+                .markers(shapes[i % shapes.len()]),
+        );
+    }
+    render(&f, path)
+}
+
+/// One-parameter sweeps: four measures against the swept parameter, one series per case.
+pub fn sweep(
+    x_label: &str,
+    cases: &[crate::studies::sweep::SweepCase],
+    path: &Path,
+) -> Result<(), PlotError> {
+    use crate::plots::MarkerShape;
+    let panels = [
+        ("final_length_error_m", "final l - L, m"),
+        ("max_length_error_m", "max |l - L|, m"),
+        ("end_body_offset_m", "end point offset from nominal, m"),
+        ("swing_in_plane_deg", "final in-plane swing amplitude, deg"),
+    ];
+    let figs: Vec<Figure> = panels
+        .iter()
+        .map(|(name, label)| {
+            let mut f = Figure::new(*label, x_label, *label).legend(LegendPos::UpperLeft);
+            for (i, (case, xs, os)) in cases.iter().enumerate() {
+                let col = PALETTE[i % PALETTE.len()];
+                let pts: Vec<(f64, f64)> = xs
+                    .iter()
+                    .zip(os)
+                    .map(|(x, o)| (*x, o.measure(name)))
+                    .collect();
+                f = f.series(
+                    Series::new(case.clone(), pts)
+                        .color(col.0, col.1, col.2)
+                        .markers(MarkerShape::Circle),
+                );
+            }
+            f
+        })
+        .collect();
+    render_grid(&figs, 2, path, (1600, 1200))
+}
+
+/// Histogram outline (a step polyline) of `values` over `bins` equal bins between their extremes.
+fn histogram_outline(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return Vec::new();
+    }
+    let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+    let mut hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    if hi <= lo {
+        hi = lo + 1.0;
+    }
+    let w = (hi - lo) / bins as f64;
+    let mut count = vec![0usize; bins];
+    for x in &v {
+        let i = (((x - lo) / w) as usize).min(bins - 1);
+        count[i] += 1;
+    }
+    let mut pts = vec![(lo, 0.0)];
+    for (i, c) in count.iter().enumerate() {
+        let (a, b) = (lo + w * i as f64, lo + w * (i + 1) as f64);
+        pts.push((a, *c as f64));
+        pts.push((b, *c as f64));
+    }
+    pts.push((hi, 0.0));
+    pts
+}
+
+/// Monte Carlo histograms of the reported quantities, one panel each, with the 5 %, 50 % and 95 %
+/// percentiles marked.
+pub fn monte_carlo(
+    title: &str,
+    mc: &crate::studies::monte_carlo::MonteCarlo,
+    path: &Path,
+) -> Result<(), PlotError> {
+    use crate::studies::monte_carlo::{percentile, reported, REPORTED};
+    let rows: Vec<[f64; 3]> = mc.outcomes.iter().map(reported).collect();
+    let bins = (rows.len() as f64).sqrt().ceil().clamp(5.0, 40.0) as usize;
+    let figs: Vec<Figure> = REPORTED
+        .iter()
+        .enumerate()
+        .map(|(j, (name, unit))| {
+            let v: Vec<f64> = rows.iter().map(|r| r[j]).collect();
+            let h = histogram_outline(&v, bins);
+            let top = h.iter().map(|p| p.1).fold(0.0, f64::max).max(1.0);
+            let mut f = Figure::new(
+                format!("{title}: {name}"),
+                format!("{name}, {unit}"),
+                "runs per bin",
+            )
+            .legend(LegendPos::UpperRight)
+            .series(Series::new(format!("{} runs", v.len()), h).color(0, 0, 0));
+            for (q, dash) in [
+                (5.0, Dash::Dotted),
+                (50.0, Dash::Dashed),
+                (95.0, Dash::Dotted),
+            ] {
+                let x = percentile(&v, q);
+                f = f.series(
+                    Series::new(
+                        format!("{q:.0} % percentile: {}", crate::plots::format_number(x, 3)),
+                        [(x, 0.0), (x, 1.05 * top)],
+                    )
+                    .color(200, 0, 0)
+                    .dash(dash),
+                );
+            }
+            f
+        })
+        .collect();
+    render_grid(&figs, 3, path, (1800, 600))
 }

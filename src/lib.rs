@@ -33,3 +33,4 @@ pub mod plots;
 pub mod report;
 pub mod scenario;
 pub mod solver;
+pub mod studies;

@@ -6,7 +6,9 @@
 //! library (fontconfig, freetype) is needed at build or run time.
 //!
 //! A figure is plain data ([`Figure`], [`Series`], [`Marker`]); [`render`] turns one figure into one
-//! PNG and [`render_grid`] places several figures as panels of one PNG. Both write atomically: the
+//! PNG and [`render_grid`] places several figures as panels of one PNG. Either axis can be
+//! logarithmic ([`Figure::log_x`], [`Figure::log_y`]), and a series can carry point markers
+//! ([`Series::markers`], [`MarkerShape`]) with or without its line. Both write atomically: the
 //! image is rendered into a hidden temporary file next to the target and renamed over it, so a reader
 //! never sees a half-written PNG and a failed render leaves nothing behind.
 //!
@@ -32,7 +34,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 
-use plotters::coord::ranged1d::{BoldPoints, Ranged};
+use plotters::coord::ranged1d::{BoldPoints, DefaultFormatting, KeyPointHint, Ranged};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -105,10 +107,61 @@ impl Dash {
     }
 }
 
-/// One polyline of a figure.
+/// Shape of the point markers of a [`Series`] (see [`Series::markers`]).
+///
+/// Markers are filled (the cross is stroked) in the series' colour, centred on each point, and
+/// their size grows with the series' line width.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkerShape {
+    /// A filled disc.
+    Circle,
+    /// A filled, axis-aligned square.
+    Square,
+    /// A filled triangle pointing up.
+    Triangle,
+    /// A diagonal cross ("x").
+    Cross,
+}
+
+impl MarkerShape {
+    /// Adds one marker of this shape centred on `p` (pixels) to `layer`, sized for a series of line
+    /// width `width` px.
+    fn add(self, layer: &mut Coverage, p: Pt, width: u32) {
+        let w = f64::from(width.max(1));
+        // Radius of the disc; the other shapes have about the same visual weight.
+        let r = 2.0 + 1.5 * w;
+        match self {
+            MarkerShape::Circle => layer.segment(p, p, r),
+            MarkerShape::Square => {
+                let h = 0.9 * r;
+                layer.convex(&[
+                    (p.0 - h, p.1 - h),
+                    (p.0 + h, p.1 - h),
+                    (p.0 + h, p.1 + h),
+                    (p.0 - h, p.1 + h),
+                ]);
+            }
+            MarkerShape::Triangle => {
+                // Equilateral, centroid on the point; y grows downwards in pixel space.
+                let c = 1.3 * r;
+                let (s, k) = (0.5 * 3f64.sqrt() * c, 0.5 * c);
+                layer.convex(&[(p.0, p.1 - c), (p.0 + s, p.1 + k), (p.0 - s, p.1 + k)]);
+            }
+            MarkerShape::Cross => {
+                let h = 0.85 * r;
+                let half_w = 0.5 * (0.6 * w + 1.2);
+                layer.segment((p.0 - h, p.1 - h), (p.0 + h, p.1 + h), half_w);
+                layer.segment((p.0 - h, p.1 + h), (p.0 + h, p.1 - h), half_w);
+            }
+        }
+    }
+}
+
+/// One polyline of a figure, optionally with point markers.
 ///
 /// Points with a non-finite coordinate break the line (nothing is drawn to or from them) and are
-/// ignored when the axis ranges are computed.
+/// ignored when the axis ranges are computed; on a logarithmic axis (see [`Figure::log_x`]) so are
+/// points whose coordinate on that axis is zero or negative.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
     /// Legend text; a series with an empty label is left out of the legend.
@@ -119,8 +172,13 @@ pub struct Series {
     pub dash: Dash,
     /// Colour as `(r, g, b)`; `None` takes the next colour of the default palette (by series index).
     pub color: Option<(u8, u8, u8)>,
-    /// Line width in pixels.
+    /// Line width in pixels (also sets the size of the markers).
     pub width: u32,
+    /// Marker drawn at every finite point (`None`, the default: no markers).
+    pub marker: Option<MarkerShape>,
+    /// Whether the points are joined by a line (default `true`; see [`Series::no_line`]). A series
+    /// with neither a line nor markers draws nothing but still counts for the axis ranges.
+    pub line: bool,
 }
 
 impl Series {
@@ -132,6 +190,8 @@ impl Series {
             dash: Dash::Solid,
             color: None,
             width: 2,
+            marker: None,
+            line: true,
         }
     }
 
@@ -150,6 +210,21 @@ impl Series {
     /// Sets the line width in pixels (0 is drawn as 1).
     pub fn width(mut self, width: u32) -> Self {
         self.width = width;
+        self
+    }
+
+    /// Draws a marker of the given shape, in the series' colour, at every finite point (also in the
+    /// legend sample). The marker size scales with [`Series::width`]. Markers and the line can be
+    /// combined; see [`Series::no_line`] for markers only.
+    pub fn markers(mut self, shape: MarkerShape) -> Self {
+        self.marker = Some(shape);
+        self
+    }
+
+    /// Leaves out the line joining the points (sets [`Series::line`] to `false`), e.g. for measured
+    /// samples shown as markers only.
+    pub fn no_line(mut self) -> Self {
+        self.line = false;
         self
     }
 }
@@ -205,18 +280,34 @@ pub struct Figure {
     /// The series, drawn in order (later ones on top).
     pub series: Vec<Series>,
     /// Same data units per pixel on both axes: the shorter range is widened about its centre, so
-    /// trajectories keep their true shape. Explicit ranges are then the minimum region shown.
+    /// trajectories keep their true shape. Explicit ranges are then the minimum region shown. On a
+    /// logarithmic axis the unit is a decade.
     pub equal_aspect: bool,
     /// Image size `(width, height)` in pixels for [`render`] (ignored by [`render_grid`]).
     pub size: (u32, u32),
-    /// Horizontal range; `None` fits the data with 5 % padding.
+    /// Horizontal range in data units; `None` fits the data with 5 % padding (of the span in
+    /// decades on a logarithmic axis).
     pub x_range: Option<(f64, f64)>,
-    /// Vertical range; `None` fits the data with 5 % padding.
+    /// Vertical range in data units; `None` fits the data with 5 % padding (of the span in decades
+    /// on a logarithmic axis).
     pub y_range: Option<(f64, f64)>,
     /// Legend position.
     pub legend: LegendPos,
     /// Labelled points.
     pub markers: Vec<Marker>,
+    /// Logarithmic (base 10) horizontal axis (default `false`).
+    ///
+    /// Points and labelled [`Marker`]s with a zero or negative x are then treated like non-finite
+    /// points: they break the line, are not drawn, and are ignored for the axis range. Ticks are
+    /// labelled at powers of ten (`1e-3`, `1e0`, `1e2`, or `0.001`, `1`, `100` when these are not
+    /// longer), every few powers when there are many, with unlabelled minor ticks and grid lines at
+    /// 2..9 times each power (or at the unlabelled powers). An axis with at most two powers of ten
+    /// inside is labelled at 1, 2 and 5 (or 1 and 3, or 1..9) times them instead, so that at least
+    /// two ticks are labelled; a very short span gets linear ticks. The range is padded by 5 % of
+    /// its span in decades. An explicit [`Figure::x_range`] is in data units and must be positive.
+    pub log_x: bool,
+    /// Logarithmic (base 10) vertical axis (default `false`); as [`Figure::log_x`] for y.
+    pub log_y: bool,
 }
 
 impl Default for Figure {
@@ -232,6 +323,8 @@ impl Default for Figure {
             y_range: None,
             legend: LegendPos::UpperRight,
             markers: Vec::new(),
+            log_x: false,
+            log_y: false,
         }
     }
 }
@@ -292,6 +385,18 @@ impl Figure {
         self.legend = pos;
         self
     }
+
+    /// Makes the horizontal axis logarithmic (base 10) or linear again (sets [`Figure::log_x`]).
+    pub fn log_x(mut self, on: bool) -> Self {
+        self.log_x = on;
+        self
+    }
+
+    /// Makes the vertical axis logarithmic (base 10) or linear again (sets [`Figure::log_y`]).
+    pub fn log_y(mut self, on: bool) -> Self {
+        self.log_y = on;
+        self
+    }
 }
 
 /// Why a figure could not be written.
@@ -305,13 +410,15 @@ pub enum PlotError {
         /// The underlying error.
         source: std::io::Error,
     },
-    /// The figure has no finite point (series or marker) to plot; nothing was written.
+    /// The figure has no finite point (series or marker) to plot, counting on a logarithmic axis
+    /// only positive coordinates; nothing was written.
     #[error("figure {title:?} has no finite data to plot")]
     NoData {
         /// Title of the offending figure.
         title: String,
     },
-    /// The arguments cannot be drawn (zero image size, empty or non-finite explicit range, no panels).
+    /// The arguments cannot be drawn (zero image size, empty or non-finite explicit range, an
+    /// explicit range that is not positive on a logarithmic axis, no panels).
     #[error("invalid figure: {0}")]
     InvalidInput(String),
     /// Drawing or PNG encoding failed inside plotters (including writing the temporary file).
@@ -710,34 +817,82 @@ fn widen_degenerate(lo: f64, hi: f64) -> (f64, f64) {
     }
 }
 
-fn padded(lo: f64, hi: f64) -> (f64, f64) {
+/// As [`widen_degenerate`] for a logarithmic axis (`lo`, `hi` in decades): a single value gets
+/// half a decade on either side.
+fn widen_degenerate_log(lo: f64, hi: f64) -> (f64, f64) {
+    if hi > lo {
+        (lo, hi)
+    } else {
+        (lo - 0.5, hi + 0.5)
+    }
+}
+
+/// `(lo, hi)` in axis units with 5 % padding on both sides (widened when degenerate).
+fn padded(lo: f64, hi: f64, log: bool) -> (f64, f64) {
     if hi > lo {
         let pad = 0.05 * (hi - lo);
         (lo - pad, hi + pad)
+    } else if log {
+        widen_degenerate_log(lo, hi)
     } else {
         widen_degenerate(lo, hi)
     }
 }
 
-fn explicit_range(r: (f64, f64), axis: &str) -> Result<(f64, f64), PlotError> {
+/// A data coordinate in axis units: itself on a linear axis, its decimal logarithm on a
+/// logarithmic one (NaN, i.e. "no point", when it is not positive there).
+fn to_axis(v: f64, log: bool) -> f64 {
+    if !log {
+        v
+    } else if v > 0.0 {
+        v.log10()
+    } else {
+        f64::NAN
+    }
+}
+
+/// A data point in axis units (see [`to_axis`]).
+fn point_to_axis(fig: &Figure, (x, y): Pt) -> Pt {
+    (to_axis(x, fig.log_x), to_axis(y, fig.log_y))
+}
+
+/// An explicit range (data units) in axis units, checked and widened when degenerate.
+fn explicit_range(r: (f64, f64), axis: &str, log: bool) -> Result<(f64, f64), PlotError> {
     let (a, b) = r;
     if !a.is_finite() || !b.is_finite() {
         return Err(PlotError::InvalidInput(format!(
             "{axis}_range ({a}, {b}) is not finite"
         )));
     }
-    Ok(widen_degenerate(a.min(b), a.max(b)))
+    if !log {
+        return Ok(widen_degenerate(a.min(b), a.max(b)));
+    }
+    if a <= 0.0 || b <= 0.0 {
+        return Err(PlotError::InvalidInput(format!(
+            "{axis}_range ({a}, {b}) is not positive, as a logarithmic axis needs"
+        )));
+    }
+    let (la, lb) = (a.log10(), b.log10());
+    Ok(widen_degenerate_log(la.min(lb), la.max(lb)))
 }
 
-/// The axis ranges of a figure before the equal-aspect correction.
+/// The axis ranges of a figure before the equal-aspect correction, in axis units (decades on a
+/// logarithmic axis).
 fn data_ranges(fig: &Figure) -> Result<Ranges, PlotError> {
-    let xr = fig.x_range.map(|r| explicit_range(r, "x")).transpose()?;
-    let yr = fig.y_range.map(|r| explicit_range(r, "y")).transpose()?;
+    let xr = fig
+        .x_range
+        .map(|r| explicit_range(r, "x", fig.log_x))
+        .transpose()?;
+    let yr = fig
+        .y_range
+        .map(|r| explicit_range(r, "y", fig.log_y))
+        .transpose()?;
     let finite: Vec<(f64, f64)> = fig
         .series
         .iter()
         .flat_map(|s| s.points.iter().copied())
         .chain(fig.markers.iter().map(|m| (m.x, m.y)))
+        .map(|p| point_to_axis(fig, p))
         .filter(|(x, y)| x.is_finite() && y.is_finite())
         .collect();
     if finite.is_empty() {
@@ -754,7 +909,8 @@ fn data_ranges(fig: &Figure) -> Result<Ranges, PlotError> {
     // With one axis fixed, fit the other to the points that are visible on the fixed one.
     let fit = |fixed: Option<(f64, f64)>,
                fixed_of: fn(&(f64, f64)) -> f64,
-               free_of: fn(&(f64, f64)) -> f64| {
+               free_of: fn(&(f64, f64)) -> f64,
+               log: bool| {
         let visible = fixed.and_then(|(lo, hi)| {
             bounds(
                 &mut finite
@@ -766,15 +922,15 @@ fn data_ranges(fig: &Figure) -> Result<Ranges, PlotError> {
         let (lo, hi) = visible
             .or_else(|| bounds(&mut finite.iter().map(free_of)))
             .expect("finite is not empty");
-        padded(lo, hi)
+        padded(lo, hi, log)
     };
     let x = match xr {
         Some(r) => r,
-        None => fit(yr, |p| p.1, |p| p.0),
+        None => fit(yr, |p| p.1, |p| p.0, fig.log_x),
     };
     let y = match yr {
         Some(r) => r,
-        None => fit(xr, |p| p.0, |p| p.1),
+        None => fit(xr, |p| p.0, |p| p.1, fig.log_y),
     };
     Ok((x, y))
 }
@@ -799,6 +955,179 @@ fn ticks(range: (f64, f64), max_count: usize) -> Vec<f64> {
 
 fn tick_labels(range: (f64, f64), max_count: usize) -> Vec<String> {
     axis_labels(&ticks(range, max_count))
+}
+
+/// The ticks of one axis, positions in axis units (decades on a logarithmic axis).
+#[derive(Debug, Clone)]
+struct AxisTicks {
+    /// Labelled ticks (bold grid lines).
+    major: Vec<f64>,
+    /// The labels of `major`.
+    labels: Vec<String>,
+    /// Unlabelled minor ticks (light grid lines); only logarithmic axes have them.
+    minor: Vec<f64>,
+}
+
+/// plotters' ticks for a linear axis (what its mesh uses for `max_count` labels).
+fn linear_ticks(range: (f64, f64), max_count: usize) -> AxisTicks {
+    let major = ticks(range, max_count);
+    AxisTicks {
+        labels: axis_labels(&major),
+        major,
+        minor: Vec::new(),
+    }
+}
+
+/// `v` in scientific notation with a trimmed mantissa (`2e-3`, `1.5e4`, `1e0`).
+fn sci_number(v: f64) -> String {
+    let sci = format!("{v:.3e}");
+    let (mantissa, exp) = sci.split_once('e').expect("LowerExp output contains 'e'");
+    format!("{}e{exp}", trim_zeros(mantissa))
+}
+
+/// Labels for tick values of a logarithmic axis. Powers of ten (`decades`) are written in
+/// scientific notation (`1e-3`, `1e0`, `1e2`) unless fixed notation is no longer for every label
+/// of the axis (`0.1`, `1`, `10`); other values as on linear axes (`200`, `0.005`), all scientific
+/// when one of them has to be.
+fn log_labels(values: &[f64], decades: bool) -> Vec<String> {
+    let plain: Vec<String> = values.iter().map(|&v| format_number(v, 4)).collect();
+    let sci = || values.iter().map(|&v| sci_number(v)).collect::<Vec<_>>();
+    if plain.iter().any(|l| l.contains('e')) {
+        return sci();
+    }
+    if !decades {
+        return plain;
+    }
+    let sci = sci();
+    let longest = |ls: &[String]| ls.iter().map(|l| l.chars().count()).max().unwrap_or(0);
+    if longest(&plain) <= longest(&sci) {
+        plain
+    } else {
+        sci
+    }
+}
+
+/// Ticks for a logarithmic axis spanning `range` decades (the exponents of ten).
+///
+/// Labels go at powers of ten, every `m`-th one when there are more than `max_count` of them
+/// (minor ticks at the 2..9 multiples when `m` is 1, else at the unlabelled powers, or at every
+/// `m / 5`-th one for large `m`). An axis with at most two powers of ten inside is labelled at 1, 2
+/// and 5 (or 1 and 3) times them when that gives three labels or more, the other integer multiples
+/// then being minor ticks; with fewer than two powers inside, at 1..9 times them or else at linear
+/// ticks in data units. `fits` says whether a candidate set of positions and labels can be drawn
+/// without the labels touching; only candidates that fit are taken (unless none does).
+fn log_ticks(
+    range: (f64, f64),
+    max_count: usize,
+    fits: impl Fn(&[f64], &[String]) -> bool,
+) -> AxisTicks {
+    let (a, b) = range;
+    let eps = 1e-9 * (b - a).abs().max(1.0);
+    let inside = |t: f64| t >= a - eps && t <= b + eps;
+    let max_count = max_count.max(2);
+    let ok = |t: &AxisTicks, min: usize| {
+        t.major.len() >= min && t.major.len() <= max_count && fits(&t.major, &t.labels)
+    };
+    // The powers of ten inside the axis: 10^k0 ..= 10^k1.
+    let (k0, k1) = ((a - eps).ceil() as i64, (b + eps).floor() as i64);
+    let count = k1 - k0 + 1;
+
+    // Integer multiples of the powers of ten (all those that touch the axis).
+    let (d0, d1) = ((a - eps).floor() as i64, (b + eps).ceil() as i64);
+    let multiples = |set: &[u32]| -> Vec<(f64, f64)> {
+        (d0..=d1)
+            .flat_map(|k| {
+                set.iter().map(move |&j| {
+                    (
+                        k as f64 + f64::from(j).log10(),
+                        f64::from(j) * 10f64.powi(k as i32),
+                    )
+                })
+            })
+            .filter(|&(t, _)| inside(t))
+            .collect()
+    };
+    const ALL: [u32; 9] = [1, 2, 3, 4, 5, 6, 7, 8, 9];
+    let multiple_ticks = |set: &[u32]| {
+        let picked = multiples(set);
+        let major: Vec<f64> = picked.iter().map(|p| p.0).collect();
+        let values: Vec<f64> = picked.iter().map(|p| p.1).collect();
+        let minor = multiples(&ALL)
+            .into_iter()
+            .map(|p| p.0)
+            .filter(|t| !major.iter().any(|m| (m - t).abs() <= eps))
+            .collect();
+        AxisTicks {
+            labels: log_labels(&values, false),
+            major,
+            minor,
+        }
+    };
+    if count <= 2 {
+        // Few powers of ten: more labels at 1-2-5 (or 1-3) multiples, if they fit.
+        for set in [&[1, 2, 5][..], &[1, 3][..]] {
+            let t = multiple_ticks(set);
+            if ok(&t, 3) {
+                return t;
+            }
+        }
+    }
+    if count >= 2 {
+        let nice = [1, 2, 3, 5, 10, 20, 25, 50, 100];
+        let pick = |m: i64| -> Vec<f64> {
+            (k0..=k1)
+                .filter(|k| k.rem_euclid(m) == 0)
+                .map(|k| k as f64)
+                .collect()
+        };
+        let decade_ticks = |m: i64, major: Vec<f64>| {
+            let values: Vec<f64> = major.iter().map(|&k| 10f64.powf(k)).collect();
+            let minor = if m == 1 {
+                (k0 - 1..=k1)
+                    .flat_map(|k| (2..=9).map(move |j| k as f64 + f64::from(j).log10()))
+                    .filter(|&t| inside(t))
+                    .collect()
+            } else {
+                let step = if m <= 5 { 1 } else { (m / 5).max(1) };
+                (k0..=k1)
+                    .filter(|k| k.rem_euclid(step) == 0)
+                    .map(|k| k as f64)
+                    .filter(|k| !major.contains(k))
+                    .collect()
+            };
+            AxisTicks {
+                labels: log_labels(&values, true),
+                major,
+                minor,
+            }
+        };
+        return nice
+            .into_iter()
+            .chain(1..=count)
+            .filter(|&m| m <= count)
+            .map(|m| decade_ticks(m, pick(m)))
+            .find(|t| ok(t, 2))
+            .unwrap_or_else(|| decade_ticks(count - 1, vec![k0 as f64, k1 as f64]));
+    }
+
+    // Fewer than two powers of ten inside: 1..9 times them, or linear ticks in data units for a
+    // very short span (e.g. 3 to 4, or 101 to 104).
+    let values: Vec<f64> = ticks((10f64.powf(a), 10f64.powf(b)), max_count)
+        .into_iter()
+        .filter(|&v| v > 0.0)
+        .collect();
+    let linear = AxisTicks {
+        major: values.iter().map(|v| v.log10()).collect(),
+        labels: axis_labels(&values),
+        minor: Vec::new(),
+    };
+    let mut candidates = vec![multiple_ticks(&[1, 2, 5]), multiple_ticks(&ALL), linear];
+    // The first candidate that fits with three labels or more, else with two.
+    let pick = (0..candidates.len())
+        .find(|&i| ok(&candidates[i], 3))
+        .or_else(|| (0..candidates.len()).find(|&i| ok(&candidates[i], 2)))
+        .unwrap_or(candidates.len() - 1);
+    candidates.swap_remove(pick)
 }
 
 /// Labels for the tick values of one axis: compact (see [`format_number`]), and in fixed notation
@@ -1028,6 +1357,70 @@ impl Coverage {
         });
     }
 
+    /// Adds a filled convex polygon (vertices in either order), anti-aliased by the distance to
+    /// the nearest edge line.
+    fn convex(&mut self, pts: &[Pt]) {
+        let finite = pts.iter().all(|p| p.0.is_finite() && p.1.is_finite());
+        if pts.len() < 3 || self.w == 0 || self.h == 0 || !finite {
+            return;
+        }
+        let n = pts.len();
+        let cx = pts.iter().map(|p| p.0).sum::<f64>() / n as f64;
+        let cy = pts.iter().map(|p| p.1).sum::<f64>() / n as f64;
+        // Each edge as a unit normal pointing away from the centroid and an offset.
+        let edges: Vec<(f64, f64, f64)> = (0..n)
+            .filter_map(|i| {
+                let (a, b) = (pts[i], pts[(i + 1) % n]);
+                let len = (b.0 - a.0).hypot(b.1 - a.1);
+                if len <= 0.0 {
+                    return None;
+                }
+                let (mut nx, mut ny) = ((b.1 - a.1) / len, -(b.0 - a.0) / len);
+                if nx * (cx - a.0) + ny * (cy - a.1) > 0.0 {
+                    (nx, ny) = (-nx, -ny);
+                }
+                Some((nx, ny, nx * a.0 + ny * a.1))
+            })
+            .collect();
+        let (wmax, hmax) = ((self.w - 1) as f64, (self.h - 1) as f64);
+        let (xs, ys) = (pts.iter().map(|p| p.0), pts.iter().map(|p| p.1));
+        let x0 = (xs.clone().fold(f64::INFINITY, f64::min) - 1.0)
+            .floor()
+            .max(0.0);
+        let x1 = (xs.fold(f64::NEG_INFINITY, f64::max) + 1.0)
+            .ceil()
+            .min(wmax);
+        let y0 = (ys.clone().fold(f64::INFINITY, f64::min) - 1.0)
+            .floor()
+            .max(0.0);
+        let y1 = (ys.fold(f64::NEG_INFINITY, f64::max) + 1.0)
+            .ceil()
+            .min(hmax);
+        if x0 > x1 || y0 > y1 {
+            return;
+        }
+        let (x0, x1, y0, y1) = (x0 as usize, x1 as usize, y0 as usize, y1 as usize);
+        for j in y0..=y1 {
+            let py = j as f64;
+            for i in x0..=x1 {
+                let px = i as f64;
+                let d = edges
+                    .iter()
+                    .map(|&(nx, ny, off)| nx * px + ny * py - off)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let c = (0.5 - d).clamp(0.0, 1.0) as f32;
+                let cell = &mut self.cov[j * self.w + i];
+                if c > *cell {
+                    *cell = c;
+                }
+            }
+        }
+        self.bbox = Some(match self.bbox {
+            None => (x0, y0, x1, y1),
+            Some((a0, b0, a1, b1)) => (a0.min(x0), b0.min(y0), a1.max(x1), b1.max(y1)),
+        });
+    }
+
     /// Adds a polyline of width `width` px.
     fn polyline(&mut self, pts: &[(f64, f64)], width: f64) {
         let r = 0.5 * width;
@@ -1068,7 +1461,7 @@ fn stroke(layer: &mut Coverage, pts: &[(f64, f64)], dash: Dash, width: u32) {
     }
 }
 
-/// Ranges and pixel sizes decided for one panel.
+/// Ranges (axis units), ticks and pixel sizes decided for one panel.
 struct Layout {
     x: (f64, f64),
     y: (f64, f64),
@@ -1076,6 +1469,71 @@ struct Layout {
     y_area: u32,
     n_x: usize,
     n_y: usize,
+    x_ticks: AxisTicks,
+    y_ticks: AxisTicks,
+}
+
+/// A linear axis in axis units whose grid lines and tick marks are given: the labelled ticks as
+/// plotters' bold key points, the minor ticks as its light ones.
+struct TickedAxis {
+    inner: RangedCoordf64,
+    major: Vec<f64>,
+    minor: Vec<f64>,
+}
+
+impl TickedAxis {
+    fn new(range: (f64, f64), ticks: &AxisTicks) -> Self {
+        TickedAxis {
+            inner: (range.0..range.1).into(),
+            major: ticks.major.clone(),
+            minor: ticks.minor.clone(),
+        }
+    }
+}
+
+impl Ranged for TickedAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.minor.clone()
+        } else {
+            self.major.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+
+    fn axis_pixel_range(&self, limit: (i32, i32)) -> std::ops::Range<i32> {
+        self.inner.axis_pixel_range(limit)
+    }
+}
+
+/// Ticks for a logarithmic horizontal axis of `len` px: labels at least 12 px apart.
+fn log_x_ticks(fm: &FontMetrics, range: (f64, f64), max_count: usize, len: f64) -> AxisTicks {
+    let scale = len.max(1.0) / (range.1 - range.0);
+    log_ticks(range, max_count, |at, labels| {
+        at.windows(2).zip(labels.windows(2)).all(|(t, l)| {
+            let half = 0.5 * (fm.width(&l[0], TICK_PX) + fm.width(&l[1], TICK_PX));
+            (t[1] - t[0]) * scale >= half + 12.0
+        })
+    })
+}
+
+/// Ticks for a logarithmic vertical axis of `len` px: labels at least 16 px apart.
+fn log_y_ticks(fm: &FontMetrics, range: (f64, f64), max_count: usize, len: f64) -> AxisTicks {
+    let scale = len.max(1.0) / (range.1 - range.0);
+    let need = fm.cap(TICK_PX) + 16.0;
+    log_ticks(range, max_count, |at, _| {
+        at.windows(2).all(|t| (t[1] - t[0]) * scale >= need)
+    })
 }
 
 /// Height of the axis description line (capitals plus descenders), px.
@@ -1103,28 +1561,53 @@ fn layout(area: &Area<'_>, fm: &FontMetrics, fig: &Figure, base: Ranges) -> Layo
     let (mut x, mut y) = base;
     let mut n_x = 5;
     let mut n_y = 5;
+    let plot_size = |y_area: u32| {
+        (
+            f64::from(w.saturating_sub(y_area)) - 1.0,
+            f64::from(h.saturating_sub(x_area)) - 1.0,
+        )
+    };
     // The y label width depends on the y ticks, which depend on the plot height and (with equal
     // aspect) on the plot width, which depends on the y label width: iterate to a fixed point.
     for _ in 0..4 {
-        let plot_w = f64::from(w.saturating_sub(y_area)) - 1.0;
-        let plot_h = f64::from(h.saturating_sub(x_area)) - 1.0;
+        let (plot_w, plot_h) = plot_size(y_area);
         (x, y) = if fig.equal_aspect {
             equalize(base.0, base.1, plot_w, plot_h)
         } else {
             base
         };
         n_y = ((plot_h / 60.0) as usize).clamp(3, 12);
-        let y_w = fm.max_width(&tick_labels(y, n_y), TICK_PX).ceil() as u32;
+        let y_labels = if fig.log_y {
+            log_y_ticks(fm, y, n_y, plot_h).labels
+        } else {
+            tick_labels(y, n_y)
+        };
+        let y_w = fm.max_width(&y_labels, TICK_PX).ceil() as u32;
         let new_y_area = TICK_LABEL_DIST + y_w + 12 + y_desc;
         // Enough x ticks for the width, but never so many that the labels touch.
         let n0 = ((plot_w / 80.0) as usize).clamp(3, 12);
-        let x_w = fm.max_width(&tick_labels(x, n0), TICK_PX);
-        n_x = n0.min((plot_w / (x_w + 28.0)) as usize).max(2);
+        if fig.log_x {
+            n_x = n0;
+        } else {
+            let x_w = fm.max_width(&tick_labels(x, n0), TICK_PX);
+            n_x = n0.min((plot_w / (x_w + 28.0)) as usize).max(2);
+        }
         if new_y_area == y_area {
             break;
         }
         y_area = new_y_area;
     }
+    let (plot_w, plot_h) = plot_size(y_area);
+    let x_ticks = if fig.log_x {
+        log_x_ticks(fm, x, n_x, plot_w)
+    } else {
+        linear_ticks(x, n_x)
+    };
+    let y_ticks = if fig.log_y {
+        log_y_ticks(fm, y, n_y, plot_h)
+    } else {
+        linear_ticks(y, n_y)
+    };
     Layout {
         x,
         y,
@@ -1132,6 +1615,8 @@ fn layout(area: &Area<'_>, fm: &FontMetrics, fig: &Figure, base: Ranges) -> Layo
         y_area,
         n_x,
         n_y,
+        x_ticks,
+        y_ticks,
     }
 }
 
@@ -1154,10 +1639,14 @@ fn draw_figure(
     let inner = inner.margin(title_h, 0, 0, 0);
     let lay = layout(&inner, fm, fig, base);
 
+    // The chart's coordinates are axis units (decades on a logarithmic axis), with the ticks
+    // decided in `layout` (on a linear axis, exactly those plotters would pick itself).
+    let x_coord = TickedAxis::new(lay.x, &lay.x_ticks);
+    let y_coord = TickedAxis::new(lay.y, &lay.y_ticks);
     let mut chart = ChartBuilder::on(&inner)
         .x_label_area_size(lay.x_area)
         .y_label_area_size(lay.y_area)
-        .build_cartesian_2d(lay.x.0..lay.x.1, lay.y.0..lay.y.1)
+        .build_cartesian_2d(x_coord, y_coord)
         .map_err(err)?;
 
     // plotters draws the grid, the axes and the tick marks; the text is drawn below.
@@ -1169,7 +1658,7 @@ fn draw_figure(
         .x_label_formatter(&no_label)
         .y_label_formatter(&no_label)
         .bold_line_style(RGBColor(218, 218, 218).stroke_width(1))
-        .light_line_style(TRANSPARENT)
+        .light_line_style(RGBColor(238, 238, 238).stroke_width(1))
         .axis_style(BLACK.stroke_width(1))
         .draw()
         .map_err(err)?;
@@ -1179,6 +1668,26 @@ fn draw_figure(
     let (bx, by) = panel.get_base_pixel();
     let (pl, pt, pr, pb) = (xr.start - bx, yr.start - by, xr.end - bx, yr.end - by);
 
+    // Short tick marks at the minor ticks of logarithmic axes (plotters marks only labelled ones).
+    for &v in &lay.x_ticks.minor {
+        let px = chart.backend_coord(&(v, lay.y.0)).0 - bx;
+        panel
+            .draw(&PathElement::new(
+                vec![(px, pb), (px, pb + 3)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(err)?;
+    }
+    for &v in &lay.y_ticks.minor {
+        let py = chart.backend_coord(&(lay.x.0, v)).1 - by;
+        panel
+            .draw(&PathElement::new(
+                vec![(pl - 4, py), (pl - 1, py)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(err)?;
+    }
+
     // Tick labels at plotters' own tick positions.
     let tick = |h, v| TextSpec {
         size: TICK_PX,
@@ -1186,23 +1695,15 @@ fn draw_figure(
         v,
         vertical: false,
     };
-    let xt = ticks(lay.x, lay.n_x);
-    for (&v, label) in xt.iter().zip(axis_labels(&xt)) {
+    for (&v, label) in lay.x_ticks.major.iter().zip(&lay.x_ticks.labels) {
         let px = chart.backend_coord(&(v, lay.y.0)).0 - bx;
         let at = (f64::from(px), f64::from(pb + TICK_LABEL_DIST as i32));
-        draw_text(panel, fm, &label, at, tick(HAlign::Center, VAlign::CapTop))?;
+        draw_text(panel, fm, label, at, tick(HAlign::Center, VAlign::CapTop))?;
     }
-    let yt = ticks(lay.y, lay.n_y);
-    for (&v, label) in yt.iter().zip(axis_labels(&yt)) {
+    for (&v, label) in lay.y_ticks.major.iter().zip(&lay.y_ticks.labels) {
         let py = chart.backend_coord(&(lay.x.0, v)).1 - by;
         let at = (f64::from(pl - 1 - TICK_LABEL_DIST as i32), f64::from(py));
-        draw_text(
-            panel,
-            fm,
-            &label,
-            at,
-            tick(HAlign::Right, VAlign::CapMiddle),
-        )?;
+        draw_text(panel, fm, label, at, tick(HAlign::Right, VAlign::CapMiddle))?;
     }
 
     // Axis descriptions and title.
@@ -1255,7 +1756,9 @@ fn draw_figure(
     let (pw, ph) = plot.dim_in_pixel();
     let span_w = f64::from(pw.max(2) - 1);
     let span_h = f64::from(ph.max(2) - 1);
-    let to_px = |(x, y): (f64, f64)| {
+    // A data point in pixels (non-finite when it cannot be shown on a logarithmic axis).
+    let to_px = |p: (f64, f64)| {
+        let (x, y) = point_to_axis(fig, p);
         (
             (x - lay.x.0) / (lay.x.1 - lay.x.0) * span_w,
             span_h - (y - lay.y.0) / (lay.y.1 - lay.y.0) * span_h,
@@ -1286,14 +1789,21 @@ fn draw_figure(
             .copied()
             .filter(|p| p.0.is_finite() && p.1.is_finite())
             .collect();
-        if let [p] = finite[..] {
-            // A one-point series has no line: show the point.
-            if inside(p) {
-                layer.segment(p, p, f64::from(s.width.max(1)) + 1.0);
+        if s.line {
+            if let [p] = finite[..] {
+                // A one-point series has no line: show the point (unless it gets a marker).
+                if inside(p) && s.marker.is_none() {
+                    layer.segment(p, p, f64::from(s.width.max(1)) + 1.0);
+                }
+            } else {
+                for piece in visible_pieces(&px, span_w, span_h) {
+                    stroke(&mut layer, &piece, s.dash, s.width);
+                }
             }
-        } else {
-            for piece in visible_pieces(&px, span_w, span_h) {
-                stroke(&mut layer, &piece, s.dash, s.width);
+        }
+        if let Some(shape) = s.marker {
+            for &p in finite.iter().filter(|&&p| inside(p)) {
+                shape.add(&mut layer, p, s.width);
             }
         }
         layer.blit(&plot, color)?;
@@ -1377,12 +1887,19 @@ fn draw_figure(
             let x0 = f64::from(bx + pad) + 0.5 * w;
             let x1 = f64::from(bx + pad + sample) - 0.5 * w;
             let mut layer = Coverage::new(pw, ph);
-            stroke(
-                &mut layer,
-                &[(x0, cy.round()), (x1, cy.round())],
-                s.dash,
-                s.width,
-            );
+            if s.line {
+                stroke(
+                    &mut layer,
+                    &[(x0, cy.round()), (x1, cy.round())],
+                    s.dash,
+                    s.width,
+                );
+            }
+            if let Some(shape) = s.marker {
+                // In the middle of the sample.
+                let mid = f64::from(bx + pad) + 0.5 * f64::from(sample);
+                shape.add(&mut layer, (mid.round(), cy.round()), s.width);
+            }
             layer.blit(&plot, *color)?;
             let spec = TextSpec {
                 size: LEGEND_PX,
@@ -1488,7 +2005,8 @@ fn write_atomically(
 /// renamed over `path`; on any error the temporary file is removed and `path` is untouched.
 ///
 /// Errors: [`PlotError::NoData`] when the figure has no finite point (checked before anything is
-/// created), [`PlotError::InvalidInput`] for a zero size or a non-finite explicit range,
+/// created; on a logarithmic axis only positive coordinates count), [`PlotError::InvalidInput`]
+/// for a zero size, a non-finite explicit range or a non-positive one on a logarithmic axis,
 /// [`PlotError::Io`] and [`PlotError::Backend`] for failures while writing.
 pub fn render(fig: &Figure, path: &Path) -> Result<(), PlotError> {
     let base = data_ranges(fig)?;

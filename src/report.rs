@@ -123,8 +123,12 @@ pub struct Row<'a> {
 impl Row<'_> {
     /// Does ours agree within the tolerance?
     pub fn agrees(&self) -> Option<bool> {
-        self.ours
-            .map(|o| (o - self.paper.value).abs() <= self.paper.tolerance)
+        let (v, tol) = (self.paper.value, self.paper.tolerance);
+        self.ours.map(|o| match self.paper.bound.as_deref() {
+            Some("at_most") => o <= v + tol,
+            Some("at_least") => o >= v - tol,
+            _ => (o - v).abs() <= tol,
+        })
     }
 }
 
@@ -378,4 +382,38 @@ pub fn design_section(
     );
     let family = p.family_curve(f_lo, relay_f_min * 60.0, 40);
     Ok((s, maps, family))
+}
+
+/// Our values of [`crate::cases::CHAIN_QUANTITIES`] from the two runs of a chain scenario: with ideal
+/// separation and as written (with its separation error).
+pub fn chain_quantities(
+    ideal: (&crate::chain::output::ChainErrors, &crate::studies::Swing),
+    perturbed: (&crate::chain::output::ChainErrors, &crate::studies::Swing),
+) -> BTreeMap<&'static str, f64> {
+    let (ei, _) = ideal;
+    let (ep, sp) = perturbed;
+    BTreeMap::from([
+        (
+            "ideal_final_length_error_abs_m",
+            ei.final_length_error_m.abs(),
+        ),
+        (
+            "ideal_final_rate_error_abs_m_per_s",
+            ei.final_rate_error_m_per_s.abs(),
+        ),
+        ("ideal_max_length_error_m", ei.max_length_error_m),
+        ("ideal_max_rate_error_m_per_s", ei.max_rate_error_m_per_s),
+        ("ideal_end_body_offset_km", ei.end_body_offset_m * 1e-3),
+        ("final_length_error_abs_m", ep.final_length_error_m.abs()),
+        ("max_length_error_m", ep.max_length_error_m),
+        ("max_rate_error_m_per_s", ep.max_rate_error_m_per_s),
+        ("end_body_offset_km", ep.end_body_offset_m * 1e-3),
+        ("final_swing_in_plane_deg", sp.in_plane_rad.to_degrees()),
+        (
+            "max_cm_altitude_deviation_km",
+            ei.max_cm_altitude_deviation_m
+                .max(ep.max_cm_altitude_deviation_m)
+                * 1e-3,
+        ),
+    ])
 }

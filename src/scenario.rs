@@ -271,6 +271,10 @@ pub struct PaperValue {
     /// ERRATA or discrepancy entry that explains a difference, if any.
     #[serde(default)]
     pub discrepancy: Option<String>,
+    /// For a bound rather than a value: "at_most" (ours <= value + tolerance) or "at_least"
+    /// (ours >= value - tolerance); absent: |ours - value| <= tolerance.
+    #[serde(default)]
+    pub bound: Option<String>,
 }
 
 /// A curve of Fig. 3 (v_e / m2 versus L).
@@ -324,8 +328,12 @@ pub enum ScenarioKind {
 fn default_first_min() -> f64 {
     0.01
 }
+fn default_points_every() -> usize {
+    10
+}
+
 fn default_chain_rtol() -> f64 {
-    1e-8
+    1e-7
 }
 fn default_chain_dt() -> f64 {
     20.0
@@ -346,6 +354,9 @@ pub struct ChainSection {
     pub p_l_N_per_m: f64,
     /// Feedback gain p_V, N s/m.
     pub p_V_N_s_per_m: f64,
+    /// The brake's minimum force, N (default 0; the paper's "minimum control force" is 0.02 N).
+    #[serde(default)]
+    pub F_min_N: f64,
     /// Internal damping of the links, N s (default 0: the paper has none).
     #[serde(default)]
     pub damping_N_s: f64,
@@ -355,18 +366,22 @@ pub struct ChainSection {
     /// Velocity rule of new points: "material" (default) or "interpolated".
     #[serde(default)]
     pub velocity_rule: Option<String>,
-    /// Integration method: "esdirk34" (default), "tr_bdf2", "bdf", or the explicit "tsit45".
+    /// Integration method: the explicit "tsit45" (default, chosen on the work-precision study) or the
+    /// implicit "esdirk34", "tr_bdf2", "bdf".
     #[serde(default)]
     pub method: Option<String>,
     /// Linear algebra of the implicit method: "sparse" (default) or "dense".
     #[serde(default)]
     pub linear_algebra: Option<String>,
-    /// Relative tolerance (default 1e-8).
+    /// Relative tolerance (default 1e-7).
     #[serde(default = "default_chain_rtol")]
     pub rtol: f64,
     /// Output interval, s (default 20).
     #[serde(default = "default_chain_dt")]
     pub dt_out_s: f64,
+    /// Every how many output intervals the positions of all points are written (default 10; 0: never).
+    #[serde(default = "default_points_every")]
+    pub points_every: usize,
     /// Separation direction error in the orbital plane, deg (default 0).
     #[serde(default)]
     pub d_theta_deg: f64,
@@ -376,6 +391,26 @@ pub struct ChainSection {
     /// Extra time after the nominal program's end, s (default 0).
     #[serde(default)]
     pub t_extra_s: f64,
+}
+
+/// `[monte_carlo]`: separation errors drawn about the scenario's separation (speed `[initial]`, angles
+/// `[chain]`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct MonteCarloSection {
+    /// Number of runs.
+    pub runs: usize,
+    /// Seed of the generator.
+    pub seed: u64,
+    /// "normal" (spreads are standard deviations) or "uniform" (spreads are half-widths).
+    pub distribution: String,
+    /// Spread of the separation speed, m/s.
+    pub V0_spread_m_per_s: f64,
+    /// Spread of the in-plane direction error, deg.
+    pub d_theta_spread_deg: f64,
+    /// Spread of the out-of-plane direction error, deg.
+    pub d_beta_spread_deg: f64,
 }
 
 /// A scenario file as written.
@@ -412,6 +447,8 @@ pub struct ScenarioFile {
     pub fig3: Option<VeCurvesSection>,
     /// `[chain]` (chain scenarios).
     pub chain: Option<ChainSection>,
+    /// `[monte_carlo]` (chain scenarios): distributions of the separation errors.
+    pub monte_carlo: Option<MonteCarloSection>,
     /// The paper's values.
     #[serde(default)]
     pub paper: Vec<PaperValue>,
@@ -492,22 +529,30 @@ impl Scenario {
 
     fn check_paper_values(&self) -> Result<(), ScenarioError> {
         for (i, pv) in self.file.paper.iter().enumerate() {
-            if !crate::cases::QUANTITIES
-                .iter()
-                .any(|(q, _)| *q == pv.quantity)
-            {
+            let known = if self.file.kind == ScenarioKind::Chain {
+                crate::cases::CHAIN_QUANTITIES
+            } else {
+                crate::cases::QUANTITIES
+            };
+            if !known.iter().any(|(q, _)| *q == pv.quantity) {
                 return Err(ScenarioError::Parse {
                     path: self.path.clone(),
                     message: format!(
                         "paper[{i}].quantity = `{}` is not a known quantity; known: {}",
                         pv.quantity,
-                        crate::cases::QUANTITIES
-                            .iter()
-                            .map(|(q, _)| *q)
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                        known.iter().map(|(q, _)| *q).collect::<Vec<_>>().join(", ")
                     ),
                 });
+            }
+            if let Some(b) = &pv.bound {
+                if b != "at_most" && b != "at_least" {
+                    return Err(ScenarioError::Parse {
+                        path: self.path.clone(),
+                        message: format!(
+                            "paper[{i}].bound = `{b}`: expected \"at_most\" or \"at_least\""
+                        ),
+                    });
+                }
             }
             let key = format!("paper[{i}].tolerance");
             crate::params::non_negative(&key, pv.tolerance).map_err(value_err(&self.path))?;
@@ -729,6 +774,8 @@ pub struct ChainScenario {
     pub separation: crate::chain::simulate::Separation,
     /// Extra time after the program's end, s.
     pub t_extra: f64,
+    /// The Monte Carlo settings, if the file has a `[monte_carlo]` section.
+    pub monte_carlo: Option<crate::studies::monte_carlo::MonteCarloSpec>,
 }
 
 impl Scenario {
@@ -784,7 +831,7 @@ impl Scenario {
             }
         };
         let (mname, lname) = (
-            c.method.as_deref().unwrap_or("esdirk34"),
+            c.method.as_deref().unwrap_or("tsit45"),
             c.linear_algebra.as_deref().unwrap_or("sparse"),
         );
         let method = ChainMethod::from_names(mname, lname).ok_or_else(|| ScenarioError::Parse {
@@ -811,10 +858,12 @@ impl Scenario {
                 crate::params::non_negative("chain.p_l_N_per_m", c.p_l_N_per_m).map_err(&ve)?,
                 crate::params::non_negative("chain.p_V_N_s_per_m", c.p_V_N_s_per_m).map_err(&ve)?,
             ),
+            f_min: crate::params::non_negative("chain.F_min_N", c.F_min_N).map_err(&ve)?,
             method,
             rtol: c.rtol,
             t_end: nominal.spec.t_max,
             dt_out: pos("chain.dt_out_s", c.dt_out_s).map_err(&ve)?,
+            points_every: c.points_every,
             pos_scale: 1e3,
             vel_scale: 1.0,
         };
@@ -826,11 +875,38 @@ impl Scenario {
             d_beta: c.d_beta_deg.to_radians() + nominal.initial.beta,
         };
         let t_extra = crate::params::non_negative("chain.t_extra_s", c.t_extra_s).map_err(&ve)?;
+        let monte_carlo = match &self.file.monte_carlo {
+            None => None,
+            Some(m) => {
+                use crate::studies::monte_carlo::{MonteCarloSpec, Spread};
+                let spread = match m.distribution.as_str() {
+                    "normal" => Spread::Normal,
+                    "uniform" => Spread::Uniform,
+                    o => return Err(ScenarioError::Parse {
+                        path: self.path.clone(),
+                        message: format!(
+                            "monte_carlo.distribution = `{o}`: expected \"normal\" or \"uniform\""
+                        ),
+                    }),
+                };
+                let spec = MonteCarloSpec {
+                    runs: m.runs,
+                    seed: m.seed,
+                    spread,
+                    v0_spread: m.V0_spread_m_per_s,
+                    d_theta_spread_deg: m.d_theta_spread_deg,
+                    d_beta_spread_deg: m.d_beta_spread_deg,
+                };
+                spec.validate().map_err(&ve)?;
+                Some(spec)
+            }
+        };
         Ok(ChainScenario {
             nominal,
             spec,
             separation,
             t_extra,
+            monte_carlo,
         })
     }
 }

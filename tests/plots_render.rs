@@ -1,6 +1,7 @@
 //! Renders example figures with `tether_deploy::plots` and checks the files: PNG signature, the
 //! requested pixel size (from the IHDR chunk), no temporary file left behind, and `NoData` (not a
-//! panic, nothing written) for a figure without finite points.
+//! panic, nothing written) for a figure without finite points. Logarithmic axes and point markers
+//! are checked the same way, including zero and negative data on a log axis.
 //!
 //! Set `PLOTS_DEMO_DIR` to also copy the rendered PNGs there for a person to look at.
 
@@ -9,7 +10,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use tether_deploy::plots::{
-    format_number, render, render_grid, Dash, Figure, LegendPos, PlotError, Series,
+    format_number, render, render_grid, Dash, Figure, LegendPos, MarkerShape, PlotError, Series,
 };
 
 /// A fresh, empty directory for one test under Cargo's per-target temporary directory.
@@ -44,6 +45,20 @@ fn png_size(path: &Path) -> (u32, u32) {
     let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
     let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
     (w, h)
+}
+
+/// A fresh, empty directory under the system temporary directory, unique to this process and
+/// test (for the logarithmic-axis tests).
+fn unique_temp_dir(name: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    let dir = std::env::temp_dir().join(format!(
+        "tether_deploy_plots_{name}_{}_{nanos}",
+        std::process::id()
+    ));
+    let _ = fs::remove_dir_all(&dir);
+    dir
 }
 
 /// Asserts that `dir` holds no temporary file (nothing hidden, nothing with "tmp" in its name).
@@ -299,4 +314,180 @@ fn dense_series_renders() {
     eprintln!("dense render: {:?}", t0.elapsed());
     assert_eq!(png_size(&path), (1000, 750));
     demo_copy(&path);
+}
+
+/// A log-log figure over six decades (twelve on y) with four series: every marker shape, three
+/// line styles and one marker-only series.
+fn log_log_figure() -> Figure {
+    let f: Vec<f64> = (0..=24)
+        .map(|i| 10f64.powf(-2.0 + f64::from(i) * 0.25))
+        .collect();
+    Figure::new(
+        "Power spectral density of the tether tension",
+        "frequency f, Hz",
+        "PSD, N\u{b2}/Hz",
+    )
+    .series(Series::new("3/f", f.iter().map(|&f| (f, 3.0 / f))).markers(MarkerShape::Circle))
+    .series(
+        Series::new("0.5/f\u{b2}", f.iter().map(|&f| (f, 0.5 / (f * f))))
+            .dash(Dash::Dashed)
+            .markers(MarkerShape::Square),
+    )
+    .series(
+        Series::new("measured", f.iter().map(|&f| (f, 20.0 * f.sqrt())))
+            .markers(MarkerShape::Triangle)
+            .no_line(),
+    )
+    .series(
+        Series::new("model", f.iter().map(|&f| (f, 26.0 * f.sqrt())))
+            .dash(Dash::DashDot)
+            .markers(MarkerShape::Cross)
+            .width(1),
+    )
+    .log_x(true)
+    .log_y(true)
+    .legend(LegendPos::LowerLeft)
+}
+
+#[test]
+fn log_log_figure_with_markers_renders() {
+    let fig = log_log_figure();
+    assert!(fig.log_x && fig.log_y);
+    assert_eq!(fig.series[0].marker, Some(MarkerShape::Circle));
+    assert!(fig.series[0].line);
+    assert!(!fig.series[2].line);
+    let dir = unique_temp_dir("loglog");
+    let path = dir.join("plots_log_example.png");
+    render(&fig, &path).unwrap();
+    assert!(fs::metadata(&path).unwrap().len() > 0);
+    assert_eq!(png_size(&path), (1000, 750));
+    assert_no_temp_files(&dir);
+    demo_copy(&path);
+
+    // Log axes and markers in grid panels and at other sizes, including explicit ranges in data
+    // units and spans of less than a decade.
+    let narrow = Figure::new("narrow", "x", "y")
+        .series(Series::new("a", [(2.0, 3.0), (3.0, 3.5), (7.0, 4.0)]).markers(MarkerShape::Cross))
+        .log_x(true)
+        .log_y(true);
+    let ranged = log_log_figure().x_range(0.1, 10.0).y_range(1e-3, 1e3);
+    let semi = Figure::new("semi-log", "t, s", "error")
+        .series(Series::new(
+            "e",
+            (0..50).map(|i| (f64::from(i), (-0.3 * f64::from(i)).exp())),
+        ))
+        .log_y(true);
+    // One point (a degenerate range), sixty decades, and a span of under two decades.
+    let single = Figure::new("one point", "x", "y")
+        .series(Series::new("p", [(300.0, 0.02)]).markers(MarkerShape::Triangle))
+        .log_x(true)
+        .log_y(true);
+    let wide = Figure::new("sixty decades", "x", "y")
+        .series(Series::new(
+            "w",
+            (-30..=30).map(|k| (10f64.powi(k), f64::from(k * k) + 1.0)),
+        ))
+        .log_x(true);
+    let short = Figure::new("under two decades", "x", "y")
+        .series(
+            Series::new(
+                "s",
+                (0..20).map(|i| (0.15 + 0.45 * f64::from(i), 0.2 + f64::from(i))),
+            )
+            .markers(MarkerShape::Circle)
+            .width(3),
+        )
+        .log_x(true)
+        .log_y(true);
+    let grid = dir.join("plots_log_grid.png");
+    render_grid(
+        &[narrow, ranged, semi, log_log_figure(), single, wide, short],
+        2,
+        &grid,
+        (1400, 1800),
+    )
+    .unwrap();
+    assert_eq!(png_size(&grid), (1400, 1800));
+    for (w, h) in [(1, 1), (60, 40), (300, 200)] {
+        let path = dir.join(format!("log_{w}x{h}.png"));
+        if render(&log_log_figure().size(w, h), &path).is_ok() {
+            assert_eq!(png_size(&path), (w, h));
+        }
+    }
+    assert_no_temp_files(&dir);
+    demo_copy(&grid);
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn log_axis_skips_zero_and_negative_points() {
+    let dir = unique_temp_dir("lognonpos");
+    let path = dir.join("plots_log_nonpositive.png");
+    let pts = [
+        (0.0, 1.0),
+        (1.0, 2.0),
+        (2.0, -3.0),
+        (3.0, 0.0),
+        (4.0, 5.0),
+        (-1.0, 7.0),
+        (10.0, 50.0),
+        (f64::NAN, 1.0),
+        (100.0, 1e3),
+    ];
+    let fig = Figure::new("zeros and negatives on log axes", "x", "y")
+        .series(Series::new("with gaps", pts).markers(MarkerShape::Square))
+        .series(Series::new(
+            "non-positive only",
+            [(-5.0, -5.0), (-1.0, 0.0)],
+        ))
+        .marker(0.0, 10.0, "not shown")
+        .marker(10.0, 10.0, "shown")
+        .log_x(true)
+        .log_y(true);
+    render(&fig, &path).unwrap();
+    assert!(fs::metadata(&path).unwrap().len() > 0);
+    assert_eq!(png_size(&path), (1000, 750));
+    demo_copy(&path);
+    // One log axis only: negative y values stay on the linear axis.
+    let semi = fig.clone().log_y(false);
+    render(&semi, &path).unwrap();
+    assert_eq!(png_size(&path), (1000, 750));
+    assert_no_temp_files(&dir);
+
+    // An explicit range on a log axis must be positive.
+    let bad = fig.x_range(0.0, 10.0);
+    assert!(matches!(
+        render(&bad, &dir.join("bad.png")),
+        Err(PlotError::InvalidInput(_))
+    ));
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn log_axis_without_positive_data_is_no_data() {
+    let dir = unique_temp_dir("lognodata");
+    let path = dir.join("nodata.png");
+    let fig = Figure::new("nothing positive", "x", "y")
+        .series(
+            Series::new("s", [(0.0, 1.0), (-1.0, 2.0), (-2.0, 3.0)]).markers(MarkerShape::Circle),
+        )
+        .marker(-1.0, 1.0, "negative")
+        .log_x(true);
+    match render(&fig, &path) {
+        Err(PlotError::NoData { title }) => assert_eq!(title, "nothing positive"),
+        other => panic!("expected NoData, got {other:?}"),
+    }
+    let fig_y = Figure::new("nothing positive in y", "x", "y")
+        .series(Series::new("s", [(1.0, 0.0), (2.0, -2.0)]))
+        .log_y(true)
+        .y_range(1.0, 10.0);
+    match render_grid(&[log_log_figure(), fig_y], 2, &path, (1200, 500)) {
+        Err(PlotError::NoData { title }) => assert_eq!(title, "nothing positive in y"),
+        other => panic!("expected NoData, got {other:?}"),
+    }
+    assert!(
+        !dir.exists(),
+        "render created {} for a figure without data",
+        dir.display()
+    );
 }

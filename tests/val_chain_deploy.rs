@@ -30,10 +30,12 @@ fn run(rule: VelocityRule) -> (tether_deploy::chain::simulate::ChainRun, f64, f6
         n_final: N_FINAL,
         rule,
         gains: (0.243, 7.824),
+        f_min: 0.0,
         method: ChainMethod::Implicit(ImplicitMethod::Bdf, LinearAlgebra::Sparse),
         rtol: 1e-8,
         t_end: prog.t_end(),
         dt_out: 100.0,
+        points_every: 0,
         pos_scale: 1e3,
         vel_scale: 1.0,
     };

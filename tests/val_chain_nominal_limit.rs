@@ -77,10 +77,12 @@ impl Case {
             n_final: 2,
             rule: VelocityRule::Material,
             gains: (0.0, 0.0),
+            f_min: 0.0,
             method: ChainMethod::Implicit(ImplicitMethod::Bdf, LinearAlgebra::Sparse),
             rtol: 1e-9,
             t_end,
             dt_out: 50.0,
+            points_every: 0,
             pos_scale: 1e3,
             vel_scale: 1.0,
         };

@@ -79,6 +79,76 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Convergence of a chain scenario in the segment length (as written, and with ideal separation when
+    /// the scenario has a direction error): CSV, JSON with the fitted rates and Richardson limits, PNG.
+    Converge {
+        /// Chain scenario file.
+        scenario: PathBuf,
+        /// Segment lengths, km (the three finest must form a geometric sequence).
+        #[arg(long, value_delimiter = ',', default_value = "3,2,1,0.5,0.25")]
+        segments_km: Vec<f64>,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Sweep one parameter of one or more chain scenarios: CSV per scenario and one PNG.
+    Sweep {
+        /// Chain scenario files.
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        /// The parameter.
+        #[arg(long, value_enum)]
+        param: tether_deploy::studies::sweep::SweepParam,
+        /// First value (kg, m/s or deg).
+        #[arg(long, allow_hyphen_values = true)]
+        from: f64,
+        /// Last value.
+        #[arg(long, allow_hyphen_values = true)]
+        to: f64,
+        /// Number of values.
+        #[arg(long, default_value_t = 9)]
+        n: usize,
+        /// Output folder (default: out/sweep).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Monte Carlo of the separation errors of a chain scenario with a [monte_carlo] section (runs in
+    /// parallel; the same seed gives the same results on any number of threads).
+    MonteCarlo {
+        /// Chain scenario file.
+        scenario: PathBuf,
+        /// Number of runs (default: the scenario's).
+        #[arg(long)]
+        runs: Option<usize>,
+        /// Seed (default: the scenario's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Work-precision of every integration method of the chain (time against error at several
+    /// tolerances, against a tight reference): CSV and PNG.
+    WorkPrecision {
+        /// Chain scenario file.
+        scenario: PathBuf,
+        /// Relative tolerances.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "1e-5,1e-6,1e-7,1e-8,1e-9"
+        )]
+        rtols: Vec<f64>,
+        /// Tolerance of the reference run (ESDIRK34, sparse).
+        #[arg(long, default_value_t = 1e-10)]
+        reference_rtol: f64,
+        /// Segment length, km (default: the scenario's).
+        #[arg(long)]
+        segment_km: Option<f64>,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Regenerate every figure (figures/) and the validation report (validation/REPORT.md) from the
     /// scenario files in paper-cases/.
     Reproduce {
@@ -94,6 +164,13 @@ enum Command {
         /// Skip the sensitivity tables (faster).
         #[arg(long)]
         no_sensitivity: bool,
+        /// Skip the studies of the distributed model (convergence, work-precision, sweeps, Monte Carlo).
+        #[arg(long)]
+        no_studies: bool,
+        /// Monte Carlo runs per chain case in the studies (the scenario files ask for more; use the
+        /// `monte-carlo` command for those).
+        #[arg(long, default_value_t = 200)]
+        mc_runs: usize,
     },
 }
 
@@ -132,12 +209,69 @@ fn main() -> ExitCode {
             value,
             out,
         } => relay_bvp(&scenario, given, value, out),
+        Command::Converge {
+            scenario,
+            segments_km,
+            out,
+        } => out_dir(&scenario, out).and_then(|dir| {
+            let segs: Vec<f64> = segments_km.iter().map(|s| s * 1e3).collect();
+            tether_deploy::studies::commands::converge_command(&scenario, &segs, &dir, &dir)
+                .map(|(md, _)| println!("{md}"))
+        }),
+        Command::Sweep {
+            scenarios,
+            param,
+            from,
+            to,
+            n,
+            out,
+        } => {
+            let dir = out.unwrap_or_else(|| PathBuf::from("out").join("sweep"));
+            let values = tether_deploy::studies::sweep::linspace(from, to, n);
+            let fig = dir.join(format!("sweep_{}.png", param.column()));
+            tether_deploy::studies::commands::sweep_command(&scenarios, param, &values, &dir, &fig)
+                .map(|(md, _)| println!("{md}"))
+        }
+        Command::MonteCarlo {
+            scenario,
+            runs,
+            seed,
+            out,
+        } => out_dir(&scenario, out).and_then(|dir| {
+            tether_deploy::studies::commands::monte_carlo_command(&scenario, runs, seed, &dir, &dir)
+                .map(|md| println!("{md}"))
+        }),
+        Command::WorkPrecision {
+            scenario,
+            rtols,
+            reference_rtol,
+            segment_km,
+            out,
+        } => out_dir(&scenario, out).and_then(|dir| {
+            tether_deploy::studies::commands::work_precision_command(
+                &scenario,
+                &rtols,
+                reference_rtol,
+                segment_km.map(|s| s * 1e3),
+                &dir,
+                &dir,
+            )
+            .map(|(md, _)| println!("{md}"))
+        }),
         Command::Reproduce {
             cases,
             figures,
             validation,
             no_sensitivity,
-        } => reproduce(&cases, &figures, &validation, !no_sensitivity),
+            no_studies,
+            mc_runs,
+        } => reproduce(
+            &cases,
+            &figures,
+            &validation,
+            !no_sensitivity,
+            (!no_studies).then_some(mc_runs),
+        ),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,
@@ -149,6 +283,18 @@ fn main() -> ExitCode {
 }
 
 type AnyError = Box<dyn std::error::Error>;
+
+/// The output folder: the one given, or out/<scenario name>.
+fn out_dir(scenario: &Path, out: Option<PathBuf>) -> Result<PathBuf, AnyError> {
+    Ok(match out {
+        Some(d) => d,
+        None => PathBuf::from("out").join(
+            scenario
+                .file_stem()
+                .ok_or_else(|| format!("{}: not a file name", scenario.display()))?,
+        ),
+    })
+}
 
 fn run(path: &Path, out: Option<PathBuf>) -> Result<(), AnyError> {
     let sc = Scenario::load(path)?;
@@ -168,9 +314,10 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<(), AnyError> {
         ScenarioKind::Chain => {
             let cs = sc.chain()?;
             let (prog, run) = run_chain_with_progress(&cs)?;
-            let errs = tether_deploy::chain::output::errors(&cs, &prog, &run);
+            let errs = tether_deploy::chain::output::errors(&cs.spec, &prog, &run);
             let series = tether_deploy::chain::output::series_csv(&cs, &prog, &run);
             let ins = tether_deploy::chain::output::insertions_csv(&run);
+            let pts = tether_deploy::chain::output::points_csv(&run);
             let summary = serde_json::json!({
                 "title": sc.file.title, "scenario": sc.path, "points_final": run.samples.last().map(|s| s.n),
                 "insertions": run.insertions.len(), "mechanism_switches": run.switches.len(), "steps": run.steps,
@@ -179,6 +326,7 @@ fn run(path: &Path, out: Option<PathBuf>) -> Result<(), AnyError> {
             let files = [
                 (dir.join(format!("{}_chain.csv", sc.name)), series),
                 (dir.join(format!("{}_insertions.csv", sc.name)), ins),
+                (dir.join(format!("{}_points.csv", sc.name)), pts),
                 (
                     dir.join(format!("{}_chain_summary.json", sc.name)),
                     serde_json::to_string_pretty(&summary)? + "\n",
@@ -348,6 +496,7 @@ fn reproduce(
     figs: &Path,
     validation: &Path,
     sensitivity: bool,
+    studies: Option<usize>,
 ) -> Result<(), AnyError> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(cases)
         .map_err(|e| format!("cannot read {}: {e}", cases.display()))?
@@ -404,25 +553,35 @@ fn reproduce(
                     &ideal,
                     &run,
                     &label,
-                    cs.spec.orbit.omega(),
                     &figs.join(name),
                 )?;
-                let e_p = tether_deploy::chain::output::errors(&cs, &prog, &run);
-                let e_i = tether_deploy::chain::output::errors(&ideal_cs, &prog, &ideal);
+                let e_p = tether_deploy::chain::output::errors(&cs.spec, &prog, &run);
+                let e_i = tether_deploy::chain::output::errors(&ideal_cs.spec, &prog, &ideal);
+                let om = cs.spec.orbit.omega();
+                let (s_p, s_i) = (
+                    tether_deploy::studies::swing(&run, om),
+                    tether_deploy::studies::swing(&ideal, om),
+                );
+                let q = tether_deploy::report::chain_quantities((&e_i, &s_i), (&e_p, &s_p));
+                report.push_str(&scenario_section(&sc, &text, &q, false)?);
                 report.push_str(&format!(
-                    "## {}\n\nScenario `paper-cases/{}.toml` ({} m segments, {} points at the end); first results, compared with \
-                     the paper in `validation/CHAIN.md`. Figure `figures/{name}`.\n\n| run | final dL (m) | final dV (m/s) | max dL (m) | \
-                     max dV (m/s) | end body offset (m) | max CM altitude deviation (m) | energy balance residual (J) |\n|---|---|---|---|---|---|---|---|\n",
-                    sc.file.title, sc.name, cs.spec.segment, cs.spec.n_final
+                    "Both runs ({} m segments, {} points at the end, {}, rtol {:e}); figure `figures/{name}`:\n\n\
+                     | run | final dL (m) | final dV (m/s) | max dL (m) | max dV (m/s) | end body offset (m) | final swing (deg) | \
+                     max CM altitude deviation (m) | energy balance residual (J) |\n|---|---|---|---|---|---|---|---|---|\n",
+                    cs.spec.segment,
+                    cs.spec.n_final,
+                    cs.spec.method.label(),
+                    cs.spec.rtol
                 ));
-                for (label, e) in [("ideal separation", e_i), (label.as_str(), e_p)] {
+                for (label, e, sw) in [("ideal separation", e_i, s_i), (label.as_str(), e_p, s_p)] {
                     report.push_str(&format!(
-                        "| {label} | {:.3} | {:.4} | {:.1} | {:.3} | {:.1} | {:.1} | {:.3e} |\n",
+                        "| {label} | {:.3} | {:.4} | {:.2} | {:.3} | {:.1} | {:.2} | {:.1} | {:.3e} |\n",
                         e.final_length_error_m,
                         e.final_rate_error_m_per_s,
                         e.max_length_error_m,
                         e.max_rate_error_m_per_s,
                         e.end_body_offset_m,
+                        sw.in_plane_rad.to_degrees(),
                         e.max_cm_altitude_deviation_m,
                         e.energy_balance_residual_j
                     ));
@@ -485,6 +644,9 @@ fn reproduce(
         report.push_str(summary.trim_end());
         report.push_str("\n```\n");
     }
+    if let Some(mc_runs) = studies {
+        report.push_str(&studies_section(cases, figs, validation, mc_runs)?);
+    }
     write_atomic(&validation.join("REPORT.md"), report.as_bytes())?;
     eprintln!(
         "wrote {} and the figures in {}",
@@ -492,4 +654,64 @@ fn reproduce(
         figs.display()
     );
     Ok(())
+}
+
+/// The studies of the distributed model for the report: convergence in the segment length and the
+/// sweeps on both chain cases, work-precision on the law (24) case, Monte Carlo with `mc_runs` runs each.
+/// Data go to `validation/studies/`, figures to `figures/studies/`.
+fn studies_section(
+    cases: &Path,
+    figs: &Path,
+    validation: &Path,
+    mc_runs: usize,
+) -> Result<String, AnyError> {
+    use tether_deploy::studies::commands::*;
+    use tether_deploy::studies::sweep::{linspace, SweepParam};
+    let data = validation.join("studies");
+    let fdir = figs.join("studies");
+    let chain_cases = [
+        cases.join("chain_law24_fig5a.toml"),
+        cases.join("chain_relay27_fig5b.toml"),
+    ];
+    let mut md = String::from(
+        "## Studies of the distributed model\n\nGenerated by `reproduce` (each also a subcommand: `converge`, \
+         `work-precision`, `sweep`, `monte-carlo`); discussion in `validation/CHAIN.md`.\n\n### Convergence in the segment length\n\n",
+    );
+    let segs = [3000.0, 2000.0, 1000.0, 500.0, 250.0];
+    for c in &chain_cases {
+        eprintln!("reproduce: convergence of {}", c.display());
+        let (text, _) = converge_command(c, &segs, &data, &fdir)?;
+        md.push_str(&text);
+    }
+    md.push_str("### Work-precision\n\n");
+    eprintln!("reproduce: work-precision");
+    let (text, _) = work_precision_command(
+        &chain_cases[0],
+        &[1e-5, 1e-6, 1e-7, 1e-8, 1e-9],
+        1e-10,
+        None,
+        &data,
+        &fdir,
+    )?;
+    md.push_str(&text);
+    md.push_str("\n### Sweeps\n\nm_i, L'(0) and the out-of-plane error are swept about the ideal in-plane direction; the in-plane error about 0.\n\n");
+    for (param, lo, hi, n) in [
+        (SweepParam::MechanismInertia, 0.2, 1.0, 9),
+        (SweepParam::SeparationSpeed, 2.0, 3.0, 9),
+        (SweepParam::InPlane, -30.0, 30.0, 13),
+        (SweepParam::OutOfPlane, -30.0, 30.0, 13),
+    ] {
+        eprintln!("reproduce: sweep of {}", param.column());
+        let fig = fdir.join(format!("sweep_{}.png", param.column()));
+        let (text, _) = sweep_command(&chain_cases, param, &linspace(lo, hi, n), &data, &fig)?;
+        md.push_str(&text);
+        md.push('\n');
+    }
+    md.push_str("### Monte Carlo of the separation errors\n\n");
+    for c in &chain_cases {
+        eprintln!("reproduce: Monte Carlo of {}", c.display());
+        md.push_str(&monte_carlo_command(c, Some(mc_runs), None, &data, &fdir)?);
+        md.push('\n');
+    }
+    Ok(md)
 }

@@ -2,13 +2,15 @@
 //! dimension or mode, and log the insertions and the invariants.
 //!
 //! # The mechanism's limits
-//! The mechanism only brakes and never pulls tether in. Both limits are modes, switched by located events,
-//! never by clipping inside the right-hand side:
-//! - `Release`: F from the feedback law (23); leaves when F falls through 0 (to `Free`) or V_l falls
+//! The mechanism only brakes, never pulls tether in, and cannot brake with less than its minimum force
+//! F_min (`ChainSpec::f_min`, the paper's "minimum control force", 0.02 N in its cases; 0 allowed). These
+//! limits are modes, switched by located events, never by clipping inside the right-hand side:
+//! - `Release`: F from the feedback law (23); leaves when F falls through F_min (to `Free`) or V_l falls
 //!   through 0 (to `Locked`);
-//! - `Free`: F = 0 (the law asks for a push the brake cannot give); back to `Release` when F rises
-//!   through 0;
-//! - `Locked`: V_l = 0, l fixed (the brake holds); back to `Release` when T_0 - F rises through 0.
+//! - `Free`: F = F_min (the law asks for less than the brake can give); back to `Release` when the law's
+//!   F rises through F_min, to `Locked` when V_l falls through 0 (possible only if F_min > 0);
+//! - `Locked`: V_l = 0, l fixed (the brake holds); released when the tension T_0 rises through the
+//!   brake force max(F, F_min), to `Release` or `Free` as F compares with F_min.
 
 use super::forces::{Brake, ChainModel, ConstantBrake, Mechanism, Reference};
 use super::insertion::{insert, InsertionRecord, VelocityRule};
@@ -56,7 +58,7 @@ impl Brake for Feedback<'_, '_> {
 pub enum MechanismMode {
     /// Braking with the feedback force.
     Release,
-    /// Brake released (F = 0).
+    /// Brake at its minimum force (F = F_min).
     Free,
     /// Held: V_l = 0.
     Locked,
@@ -95,6 +97,8 @@ pub struct ChainSpec {
     pub rule: VelocityRule,
     /// Feedback gains (N/m, N s/m).
     pub gains: (f64, f64),
+    /// The brake's minimum force F_min, N (>= 0).
+    pub f_min: f64,
     /// Integration method.
     pub method: ChainMethod,
     /// Relative tolerance.
@@ -103,6 +107,8 @@ pub struct ChainSpec {
     pub t_end: f64,
     /// Output interval, s.
     pub dt_out: f64,
+    /// Every how many output intervals the positions of all points are kept (0: never).
+    pub points_every: usize,
     /// Scale of the relative positions for the absolute tolerance, m (atol = rtol * scale).
     pub pos_scale: f64,
     /// Scale of the relative velocities for the absolute tolerance, m/s.
@@ -120,10 +126,13 @@ pub enum ChainMethod {
 }
 
 impl ChainMethod {
-    /// The default, chosen on the work-precision comparison in `validation/CHAIN.md`: ESDIRK34 with the
-    /// sparse Jacobian.
-    pub const DEFAULT: ChainMethod =
-        ChainMethod::Implicit(ImplicitMethod::Esdirk34, LinearAlgebra::Sparse);
+    /// The default, chosen on the work-precision comparison in `validation/CHAIN.md`: the explicit Tsit45.
+    /// On the paper's cases (1-3 km segments) the undamped axial modes are excited at amplitudes far above
+    /// any useful tolerance, so the implicit methods must resolve them too; Tsit45's step, bounded by its
+    /// stability limit, is then as short as theirs, four times cheaper, and already accurate to 1e-6 m.
+    /// ESDIRK34 with the sparse Jacobian is the choice for stiffer set-ups (much shorter first links,
+    /// stiffer tethers, damped links).
+    pub const DEFAULT: ChainMethod = ChainMethod::Explicit;
 
     /// Parse the scenario's names: "esdirk34", "tr_bdf2", "bdf", "tsit45" with "sparse" or "dense".
     pub fn from_names(method: &str, linear: &str) -> Option<ChainMethod> {
@@ -178,8 +187,10 @@ pub struct Sample {
     pub body1: [f64; 6],
     /// Body 2 position and velocity (inertial).
     pub body2: [f64; 6],
-    /// Position of the centre of mass of the whole system, m.
+    /// Position of the centre of mass of the whole system, m (inertial).
     pub cm: [f64; 3],
+    /// Velocity of the centre of mass, m/s (inertial).
+    pub cm_v: [f64; 3],
     /// Energy, J.
     pub energy: f64,
     /// Work of the brake, J.
@@ -190,6 +201,9 @@ pub struct Sample {
     pub w_insert: f64,
     /// Mechanism mode.
     pub mode: MechanismMode,
+    /// Inertial positions of all points, m (body 1 first), at every `points_every`-th output time;
+    /// empty otherwise.
+    pub points: Vec<[f64; 3]>,
 }
 
 /// A finished chain simulation.
@@ -250,6 +264,7 @@ impl ChainSpec {
         }
         crate::params::non_negative("p_l", self.gains.0)?;
         crate::params::non_negative("p_V", self.gains.1)?;
+        crate::params::non_negative("F_min", self.f_min)?;
         crate::params::positive("t_end", self.t_end)?;
         crate::params::positive("dt_out", self.dt_out)?;
         if !(1e-14..=1e-3).contains(&self.rtol) {
@@ -318,11 +333,13 @@ fn sample(model: &ChainModel, t: f64, y: &[f64], w_insert: f64, mode: MechanismM
     let n = model.chain.n();
     let il = idx_l(n);
     let mut cm = [0.0; 3];
+    let mut cm_v = [0.0; 3];
     let mt: f64 = model.chain.masses.iter().sum();
     for k in 0..n {
         let a = abs(k);
         for j in 0..3 {
             cm[j] += model.chain.masses[k] * a[j] / mt;
+            cm_v[j] += model.chain.masses[k] * a[j + 3] / mt;
         }
     }
     let b1 = abs(0);
@@ -336,12 +353,20 @@ fn sample(model: &ChainModel, t: f64, y: &[f64], w_insert: f64, mode: MechanismM
         body1: b1,
         body2: b2,
         cm,
+        cm_v,
         energy: model.energy(t, y),
         w_brake: y[il + 2],
         w_rest: y[il + 3],
         w_insert,
         mode,
+        points: Vec::new(),
     }
+}
+
+fn all_points(model: &ChainModel, t: f64, y: &[f64]) -> Vec<[f64; 3]> {
+    (0..model.chain.n())
+        .map(|k| model.absolute(t, y, k).0)
+        .collect()
 }
 
 /// Simulate the deployment: the chain from the separation, braked by `feedback`, with insertions, to
@@ -358,7 +383,12 @@ pub fn simulate(
     crate::params::positive("separation.l0", sep.l0)?;
     let (mut chain, mut y) = initial_state(spec, sep);
     let mut t = 0.0;
-    let mut mode = MechanismMode::Release;
+    // start braking, or at the brake's minimum if the law asks for less (the events only see crossings)
+    let mut mode = if feedback.force(0.0, y[idx_l(2)], y[idx_l(2) + 1]) < spec.f_min {
+        MechanismMode::Free
+    } else {
+        MechanismMode::Release
+    };
     let mut w_insert = 0.0;
     let mut run = ChainRun {
         samples: Vec::new(),
@@ -366,7 +396,8 @@ pub fn simulate(
         switches: Vec::new(),
         steps: 0,
     };
-    let free = ConstantBrake(0.0);
+    let free = ConstantBrake(spec.f_min);
+    let f_lo = spec.f_min;
     let e_scale = 1e9;
     while t < spec.t_end {
         let n = chain.n();
@@ -402,15 +433,15 @@ pub fn simulate(
             let f = feedback.force(tt, yy[il], yy[il + 1]);
             match mode {
                 MechanismMode::Release => {
-                    g[1] = f;
+                    g[1] = f - f_lo;
                     g[2] = yy[il + 1];
                 }
                 MechanismMode::Free => {
-                    g[1] = -f;
-                    g[2] = 1.0;
+                    g[1] = f_lo - f;
+                    g[2] = if f_lo > 0.0 { yy[il + 1] } else { 1.0 };
                 }
                 MechanismMode::Locked => {
-                    g[1] = f - model.tension(yy, 0);
+                    g[1] = f.max(f_lo) - model.tension(yy, 0);
                     g[2] = 1.0;
                 }
             }
@@ -426,14 +457,23 @@ pub fn simulate(
             .last()
             .map_or(0.0, |s: &Sample| s.t + spec.dt_out);
         if run.samples.is_empty() {
-            run.samples.push(sample(&model, t, &y, w_insert, mode));
+            let mut first = sample(&model, t, &y, w_insert, mode);
+            if spec.points_every > 0 {
+                first.points = all_points(&model, t, &y);
+            }
+            run.samples.push(first);
             next_out = spec.dt_out;
         }
         let mut samples = Vec::new();
         let mut observer = |v: &crate::solver::StepView<'_>| {
             while next_out <= v.t {
                 if let Ok(yq) = v.interpolate(next_out) {
-                    samples.push(sample(&model, next_out, &yq, w_insert, mode));
+                    let mut smp = sample(&model, next_out, &yq, w_insert, mode);
+                    let k = (next_out / spec.dt_out).round() as usize;
+                    if spec.points_every > 0 && k.is_multiple_of(spec.points_every) {
+                        smp.points = all_points(&model, next_out, &yq);
+                    }
+                    samples.push(smp);
                 }
                 next_out += spec.dt_out;
             }
@@ -492,7 +532,10 @@ pub fn simulate(
             StopReason::Root { index } => {
                 let new = match (mode, index) {
                     (MechanismMode::Release, 1) => MechanismMode::Free,
-                    (MechanismMode::Release, 2) => MechanismMode::Locked,
+                    (MechanismMode::Release | MechanismMode::Free, 2) => MechanismMode::Locked,
+                    (MechanismMode::Locked, _) if feedback.force(t, y[il], 0.0) < f_lo => {
+                        MechanismMode::Free
+                    }
                     _ => MechanismMode::Release,
                 };
                 if new == MechanismMode::Locked {

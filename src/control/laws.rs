@@ -13,7 +13,7 @@ use crate::params::{ParamError, SystemParams};
 /// A tension law F_n(t, state) with modes and switching functions.
 ///
 /// The state has the layout of [`crate::nominal::STATE_LEN`]: `[L, L', theta, theta', beta, beta', W]`.
-pub trait TensionLaw {
+pub trait TensionLaw: Send + Sync {
     /// Short name for reports.
     fn name(&self) -> String;
     /// Name of mode `mode`.

@@ -1,0 +1,378 @@
+//! The study subcommands of the command line (`converge`, `sweep`, `monte-carlo`, `work-precision`):
+//! read a chain scenario, run the study with a progress bar on a terminal, write CSV (units in the
+//! headers), a JSON summary and a figure, and return a Markdown summary for the report.
+
+use super::convergence::{convergence, Convergence};
+use super::monte_carlo::{
+    monte_carlo, monte_carlo_csv, percentile, reported, MonteCarloSpec, REPORTED,
+};
+use super::sweep::{sweep, SweepCase, SweepParam};
+use super::work_precision::{work_precision, work_precision_csv, WorkPoint};
+use super::{outcomes_csv, progress_bar, Variant, MEASURES};
+use crate::chain::simulate::ChainMethod;
+use crate::output::write_atomic;
+use crate::scenario::{ChainScenario, Scenario, ScenarioKind};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+type AnyError = Box<dyn std::error::Error>;
+
+/// Load a chain scenario, or say why not.
+pub fn load_chain(path: &Path) -> Result<(Scenario, ChainScenario), AnyError> {
+    let sc = Scenario::load(path)?;
+    if sc.file.kind != ScenarioKind::Chain {
+        return Err(format!(
+            "{}: the studies need a chain scenario (kind = \"chain\"), this one is {:?}",
+            path.display(),
+            sc.file.kind
+        )
+        .into());
+    }
+    let cs = sc.chain()?;
+    Ok((sc, cs))
+}
+
+fn write(path: &Path, text: &str) -> Result<PathBuf, AnyError> {
+    write_atomic(path, text.as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(path.to_path_buf())
+}
+
+/// "law (24)" or "relay law (27)": the law of a chain scenario's program.
+pub fn law_label(cs: &ChainScenario) -> &'static str {
+    match cs.nominal.law_section {
+        crate::scenario::LawSection::Law24 { .. } => "law (24)",
+        crate::scenario::LawSection::Relay27 { .. } => "relay law (27)",
+    }
+}
+
+fn num(v: f64) -> String {
+    crate::plots::format_number(v, 4)
+}
+
+/// Convergence of a chain scenario (as written and with ideal separation when it has a direction
+/// error) in the segment length; writes `<name>_convergence.csv/.json` into `data_dir` and
+/// `<name>_convergence.png` into `fig_dir`.
+pub fn converge_command(
+    path: &Path,
+    segments_m: &[f64],
+    data_dir: &Path,
+    fig_dir: &Path,
+) -> Result<(String, Vec<(String, Convergence)>), AnyError> {
+    let (sc, cs) = load_chain(path)?;
+    let mut cases = vec![(
+        format!(
+            "separation error {:.0} deg",
+            (cs.separation.d_theta - cs.nominal.initial.theta).to_degrees()
+        ),
+        cs.separation.d_theta,
+    )];
+    if cs.separation.d_theta != cs.nominal.initial.theta {
+        cases.insert(0, ("ideal separation".into(), cs.nominal.initial.theta));
+    }
+    let bar = progress_bar(segments_m.len() * cases.len(), "converge");
+    let mut results = Vec::new();
+    let mut csv = String::from("case,segment_m,");
+    csv.push_str(
+        outcomes_csv("x", &[], &[])
+            .trim_start_matches("x,")
+            .trim_end(),
+    );
+    csv.push('\n');
+    for (label, d_theta) in &cases {
+        let mut base = sc.chain()?;
+        base.separation.d_theta = *d_theta;
+        let c = convergence(&base, segments_m, &|| bar.inc(1))?;
+        let rows = outcomes_csv("segment_m", &c.segments, &c.outcomes);
+        for line in rows.lines().skip(1) {
+            let _ = writeln!(csv, "{label},{line}");
+        }
+        results.push((label.clone(), c));
+    }
+    bar.finish_and_clear();
+    let json = serde_json::json!({
+        "scenario": sc.path,
+        "cases": results.iter().map(|(l, c)| serde_json::json!({"case": l, "segments_m": c.segments, "fits": c.fits})).collect::<Vec<_>>(),
+    });
+    write(&data_dir.join(format!("{}_convergence.csv", sc.name)), &csv)?;
+    write(
+        &data_dir.join(format!("{}_convergence.json", sc.name)),
+        &(serde_json::to_string_pretty(&json)? + "\n"),
+    )?;
+    let fig = fig_dir.join(format!("{}_convergence.png", sc.name));
+    let refs: Vec<(String, &Convergence)> = results.iter().map(|(l, c)| (l.clone(), c)).collect();
+    crate::figures::convergence(&refs, &fig)?;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Convergence of `{}` in the segment length (figure `{}`; data `{}_convergence.csv`). Rate p and \
+         limit Q* by Richardson extrapolation from the three finest lengths; 'err' is |Q(finest) - Q*|.\n",
+        sc.name,
+        fig.display(),
+        sc.name
+    );
+    for (label, c) in &results {
+        let _ = writeln!(md, "**{label}**\n");
+        let mut head = String::from("| measure |");
+        let mut sep = String::from("|---|");
+        for s in &c.segments {
+            let _ = write!(head, " {} km |", s * 1e-3);
+            sep.push_str("---|");
+        }
+        head.push_str(" rate p | limit Q* | err |");
+        sep.push_str("---|---|---|");
+        let _ = writeln!(md, "{head}\n{sep}");
+        for ((name, unit), (_, fit)) in MEASURES.iter().zip(&c.fits) {
+            let mut row = format!("| `{name}` ({unit}) |");
+            for o in &c.outcomes {
+                let _ = write!(row, " {} |", num(o.measure(name)));
+            }
+            let _ = write!(
+                row,
+                " {} | {} | {} |",
+                fit.rate.map_or("-".into(), |p| format!("{p:.2}")),
+                fit.limit.map_or("-".into(), num),
+                fit.finest_error.map_or("-".into(), num)
+            );
+            let _ = writeln!(md, "{row}");
+        }
+        let cost: f64 = c.outcomes.iter().map(|o| o.wall_s).sum();
+        let _ = writeln!(
+            md,
+            "\nSteps: {}; computing time {:.0} s in all (one core per run).\n",
+            c.outcomes
+                .iter()
+                .map(|o| o.steps.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            cost
+        );
+    }
+    Ok((md, results))
+}
+
+/// A sweep of one parameter over `values`; writes `<name>_sweep_<param>.csv` and the figure.
+pub fn sweep_command(
+    paths: &[PathBuf],
+    param: SweepParam,
+    values: &[f64],
+    data_dir: &Path,
+    fig_path: &Path,
+) -> Result<(String, Vec<SweepCase>), AnyError> {
+    let bar = progress_bar(values.len() * paths.len(), "sweep");
+    let mut cases = Vec::new();
+    let mut md = String::new();
+    for path in paths {
+        let (sc, mut cs) = load_chain(path)?;
+        if param != SweepParam::InPlane {
+            // the other sweeps are made about the ideal in-plane direction: the paper's claims on m_i and
+            // V0 are about the nominal deployment, and the out-of-plane error is studied alone
+            cs.separation.d_theta = cs.nominal.initial.theta;
+        }
+        let os = sweep(&cs, param, values, &|| bar.inc(1))?;
+        write(
+            &data_dir.join(format!("{}_sweep_{}.csv", sc.name, param.column())),
+            &outcomes_csv(param.column(), values, &os),
+        )?;
+        let _ = writeln!(
+            md,
+            "| `{}` | {} |",
+            sc.name,
+            [
+                "final_length_error_m",
+                "max_length_error_m",
+                "end_body_offset_m",
+                "swing_in_plane_deg"
+            ]
+            .iter()
+            .map(|m| {
+                let v: Vec<f64> = os.iter().map(|o| o.measure(m)).collect();
+                let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                format!("{} .. {}", num(lo), num(hi))
+            })
+            .collect::<Vec<_>>()
+            .join(" | ")
+        );
+        cases.push((law_label(&cs).to_string(), values.to_vec(), os));
+    }
+    bar.finish_and_clear();
+    let table = format!(
+        "Sweep of {} over [{}, {}] ({} values; figure `{}`): ranges of the measures over the sweep.\n\n\
+         | scenario | final l - L (m) | max abs(l - L) (m) | end point offset (m) | final swing (deg) |\n|---|---|---|---|---|\n{md}",
+        param.axis(),
+        num(values[0]),
+        num(*values.last().unwrap_or(&values[0])),
+        values.len(),
+        fig_path.display()
+    );
+    crate::figures::sweep(param.axis(), &cases, fig_path)?;
+    Ok((table, cases))
+}
+
+/// The Monte Carlo study of the scenario's `[monte_carlo]` section (or `runs`, `seed` overriding it).
+pub fn monte_carlo_command(
+    path: &Path,
+    runs: Option<usize>,
+    seed: Option<u64>,
+    data_dir: &Path,
+    fig_dir: &Path,
+) -> Result<String, AnyError> {
+    let (sc, cs) = load_chain(path)?;
+    let mut spec: MonteCarloSpec = cs.monte_carlo.ok_or_else(|| {
+        format!(
+            "{}: no [monte_carlo] section (runs, seed, distribution, V0_spread_m_per_s, d_theta_spread_deg, d_beta_spread_deg)",
+            path.display()
+        )
+    })?;
+    if let Some(r) = runs {
+        spec.runs = r;
+    }
+    if let Some(s) = seed {
+        spec.seed = s;
+    }
+    let bar = progress_bar(spec.runs, "monte-carlo");
+    let t0 = std::time::Instant::now();
+    let mc = monte_carlo(&cs, &spec, &|| bar.inc(1))?;
+    let wall = t0.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    write(
+        &data_dir.join(format!("{}_monte_carlo.csv", sc.name)),
+        &monte_carlo_csv(&mc),
+    )?;
+    let rows: Vec<[f64; 3]> = mc.outcomes.iter().map(reported).collect();
+    let mut md = format!(
+        "Monte Carlo of `{}`: {} runs, seed {}, {:?} spreads V0 {} m/s, in-plane {} deg, out-of-plane {} deg \
+         about the nominal separation (figure `{}_monte_carlo.png`, data `{}_monte_carlo.csv`; {:.1} s on \
+         {} threads).\n\n| quantity | 5 % | 50 % | 95 % | max |\n|---|---|---|---|---|\n",
+        sc.name,
+        spec.runs,
+        spec.seed,
+        spec.spread,
+        spec.v0_spread,
+        spec.d_theta_spread_deg,
+        spec.d_beta_spread_deg,
+        sc.name,
+        sc.name,
+        wall,
+        rayon::current_num_threads()
+    );
+    let mut summary = serde_json::Map::new();
+    for (j, (name, unit)) in REPORTED.iter().enumerate() {
+        let v: Vec<f64> = rows.iter().map(|r| r[j]).collect();
+        let p = [5.0, 50.0, 95.0, 100.0].map(|q| percentile(&v, q));
+        let _ = writeln!(
+            md,
+            "| {name} ({unit}) | {} | {} | {} | {} |",
+            num(p[0]),
+            num(p[1]),
+            num(p[2]),
+            num(p[3])
+        );
+        summary.insert(
+            name.to_string(),
+            serde_json::json!({"unit": unit, "p5": p[0], "p50": p[1], "p95": p[2], "max": p[3]}),
+        );
+    }
+    write(
+        &data_dir.join(format!("{}_monte_carlo.json", sc.name)),
+        &(serde_json::to_string_pretty(&serde_json::Value::Object(summary))? + "\n"),
+    )?;
+    crate::figures::monte_carlo(
+        &format!("{} runs", spec.runs),
+        &mc,
+        &fig_dir.join(format!("{}_monte_carlo.png", sc.name)),
+    )?;
+    Ok(md)
+}
+
+/// The methods of the work-precision comparison.
+pub fn all_methods() -> Vec<ChainMethod> {
+    use crate::solver::{ImplicitMethod, LinearAlgebra};
+    vec![
+        ChainMethod::Implicit(ImplicitMethod::Esdirk34, LinearAlgebra::Sparse),
+        ChainMethod::Implicit(ImplicitMethod::TrBdf2, LinearAlgebra::Sparse),
+        ChainMethod::Implicit(ImplicitMethod::Bdf, LinearAlgebra::Sparse),
+        ChainMethod::Implicit(ImplicitMethod::Esdirk34, LinearAlgebra::Dense),
+        ChainMethod::Explicit,
+    ]
+}
+
+/// The reference method of the work-precision study: ESDIRK34 with the sparse Jacobian, a method
+/// independent of the default explicit one (their agreement to 4e-8 m at 1 km segments checks both).
+pub const REFERENCE: ChainMethod = ChainMethod::Implicit(
+    crate::solver::ImplicitMethod::Esdirk34,
+    crate::solver::LinearAlgebra::Sparse,
+);
+
+/// Work-precision of every method at `rtols` against [`REFERENCE`] at `reference_rtol`.
+pub fn work_precision_command(
+    path: &Path,
+    rtols: &[f64],
+    reference_rtol: f64,
+    segment_m: Option<f64>,
+    data_dir: &Path,
+    fig_dir: &Path,
+) -> Result<(String, Vec<WorkPoint>), AnyError> {
+    let (sc, mut cs) = load_chain(path)?;
+    if let Some(seg) = segment_m {
+        let (spec, sep) = Variant::Segment(seg).apply(&cs)?;
+        cs.spec = spec;
+        cs.separation = sep;
+    }
+    let methods = all_methods();
+    let bar = progress_bar(1 + methods.len() * rtols.len(), "work-precision");
+    let (reference, points) =
+        work_precision(&cs, &methods, rtols, (REFERENCE, reference_rtol), &|| {
+            bar.inc(1)
+        })?;
+    bar.finish_and_clear();
+    let tag = format!("{}_{}m", sc.name, cs.spec.segment);
+    write(
+        &data_dir.join(format!("{tag}_work_precision.csv")),
+        &work_precision_csv(&points),
+    )?;
+    let fig = fig_dir.join(format!("{tag}_work_precision.png"));
+    crate::figures::work_precision(
+        &format!(
+            "Work-precision, {} ({} m segments)",
+            sc.file.title.split('(').next().unwrap_or("").trim(),
+            cs.spec.segment
+        ),
+        &points,
+        &fig,
+    )?;
+    let mut md = format!(
+        "Work-precision on `{}` with {} m segments (figure `{}`; data `{tag}_work_precision.csv`). Reference: {} at \
+         rtol {reference_rtol:e} ({:.1} s, max abs(l - L) = {} m). Error: the largest distance of the end point from the \
+         reference's over the output times. Times are single runs on one core and vary by some 10 % between runs.\n\n\
+         | method | rtol | time (s) | steps | error (m) | max abs(l - L) (m) |\n|---|---|---|---|---|---|\n",
+        sc.name,
+        cs.spec.segment,
+        fig.display(),
+        REFERENCE.label(),
+        reference.wall_s,
+        num(reference.errors.max_length_error_m)
+    );
+    for p in &points {
+        let _ = writeln!(
+            md,
+            "| {} | {:e} | {} | {} | {} | {} |",
+            p.method,
+            p.rtol,
+            if p.wall_s.is_finite() {
+                format!("{:.2}", p.wall_s)
+            } else {
+                "failed".into()
+            },
+            p.steps,
+            if p.error_m.is_finite() {
+                num(p.error_m)
+            } else {
+                p.failure.clone().unwrap_or_default()
+            },
+            num(p.max_length_error_m)
+        );
+    }
+    Ok((md, points))
+}

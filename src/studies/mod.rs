@@ -1,0 +1,333 @@
+//! Studies on the distributed model (issue 6): convergence in the number of points, work-precision of the
+//! integration methods, one-parameter sweeps and Monte Carlo of the separation errors.
+//!
+//! Every study runs variants of one chain scenario ([`ChainScenario`]): [`Variant`] changes one input
+//! (segment length, mechanism inertia, separation speed or direction, method and tolerance) and
+//! [`run_case`] runs it and reduces the run to the paper's error measures ([`Outcome`]). Studies run their
+//! variants in parallel with rayon; the result of each variant depends only on its inputs, so results are
+//! identical on one thread or many.
+
+pub mod commands;
+pub mod convergence;
+pub mod monte_carlo;
+pub mod sweep;
+pub mod work_precision;
+
+use crate::chain::output::{end_body_relative, errors, run_chain_with, ChainErrors};
+use crate::chain::simulate::{ChainMethod, ChainRun, ChainSpec, Separation};
+use crate::chain::ChainParams;
+use crate::params::ParamError;
+use crate::scenario::ChainScenario;
+use thiserror::Error;
+
+/// Failure of a study.
+#[derive(Debug, Error)]
+pub enum StudyError {
+    /// A study setting or a variant is out of range.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// One run failed; the variant is named.
+    #[error("run `{variant}` failed: {message}")]
+    Run {
+        /// The variant that failed.
+        variant: String,
+        /// The chain's error (time, number of points, reason).
+        message: String,
+    },
+    /// Writing an output failed.
+    #[error("cannot write {path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The reason.
+        message: String,
+    },
+}
+
+/// One change to a chain scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Variant {
+    /// The scenario as written.
+    Base,
+    /// Segment length (rest length of a formed section), m; must divide L_end into a whole number of
+    /// segments. The first link's length after an insertion keeps its fraction of the segment.
+    Segment(f64),
+    /// Mechanism inertia m_i, kg.
+    MechanismInertia(f64),
+    /// Separation speed L'(0), m/s. The nominal program is not changed: this is a separation error
+    /// against the program designed for the scenario's V0.
+    SeparationSpeed(f64),
+    /// In-plane separation direction error, deg (replaces the scenario's).
+    InPlaneError(f64),
+    /// Out-of-plane separation direction error, deg (replaces the scenario's).
+    OutOfPlaneError(f64),
+    /// Speed and both direction errors at once (m/s, deg, deg): one Monte Carlo sample.
+    Separation(f64, f64, f64),
+    /// Integration method and relative tolerance.
+    Method(ChainMethod, f64),
+}
+
+impl Variant {
+    /// A short description, e.g. "segment = 1000 m".
+    pub fn label(&self) -> String {
+        match self {
+            Variant::Base => "as written".into(),
+            Variant::Segment(s) => format!("segment = {s} m"),
+            Variant::MechanismInertia(m) => format!("m_i = {m} kg"),
+            Variant::SeparationSpeed(v) => format!("L'(0) = {v} m/s"),
+            Variant::InPlaneError(d) => format!("in-plane error = {d} deg"),
+            Variant::OutOfPlaneError(d) => format!("out-of-plane error = {d} deg"),
+            Variant::Separation(v, a, b) => {
+                format!("L'(0) = {v} m/s, in-plane {a} deg, out-of-plane {b} deg")
+            }
+            Variant::Method(m, r) => format!("{} at rtol {r:e}", m.label()),
+        }
+    }
+
+    /// The chain settings and separation of the scenario with this change, validated.
+    pub fn apply(&self, base: &ChainScenario) -> Result<(ChainSpec, Separation), ParamError> {
+        let mut cs = Parts {
+            spec: base.spec.clone(),
+            separation: base.separation,
+        };
+        let l_end = base.nominal.l_end;
+        let theta0 = base.nominal.initial.theta;
+        let beta0 = base.nominal.initial.beta;
+        match *self {
+            Variant::Base => {}
+            Variant::Segment(seg) => {
+                crate::params::positive("segment", seg)?;
+                let k = l_end / seg;
+                if (k - k.round()).abs() > 1e-9 * k || k.round() < 1.0 {
+                    return Err(ParamError::new(
+                        "segment",
+                        seg,
+                        format!("must divide L_end = {l_end} m into a whole number of segments"),
+                    ));
+                }
+                let frac = base.spec.first_min / base.spec.segment;
+                cs.spec.segment = seg;
+                cs.spec.first_min = frac * seg;
+                cs.spec.n_final = k.round() as usize + 1;
+            }
+            Variant::MechanismInertia(m_i) => {
+                let p = &base.spec.params;
+                cs.spec.params = ChainParams::new(p.mu, p.stiffness, p.damping, m_i)?;
+            }
+            Variant::SeparationSpeed(v0) => {
+                cs.separation.v0 = crate::params::positive("separation speed", v0)?;
+            }
+            Variant::InPlaneError(d) => {
+                cs.separation.d_theta =
+                    theta0 + crate::params::finite("in-plane error", d)?.to_radians();
+            }
+            Variant::OutOfPlaneError(d) => {
+                cs.separation.d_beta =
+                    beta0 + crate::params::finite("out-of-plane error", d)?.to_radians();
+            }
+            Variant::Separation(v0, a, b) => {
+                cs.separation.v0 = crate::params::positive("separation speed", v0)?;
+                cs.separation.d_theta =
+                    theta0 + crate::params::finite("in-plane error", a)?.to_radians();
+                cs.separation.d_beta =
+                    beta0 + crate::params::finite("out-of-plane error", b)?.to_radians();
+            }
+            Variant::Method(m, rtol) => {
+                cs.spec.method = m;
+                cs.spec.rtol = rtol;
+            }
+        }
+        cs.spec.validate(l_end)?;
+        Ok((cs.spec, cs.separation))
+    }
+}
+
+struct Parts {
+    spec: ChainSpec,
+    separation: Separation,
+}
+
+/// Libration amplitudes of the deployed tether at the end of a run, rad: the direction of body 2 seen from
+/// body 1 gives the angles theta (in-plane, from the local vertical) and beta (out of plane), and the
+/// small-oscillation frequencies sqrt(3) Omega and 2 Omega of the nominal model turn angle and rate into
+/// an amplitude, A = sqrt(angle^2 + (rate / frequency)^2).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Swing {
+    /// In-plane amplitude, rad.
+    pub in_plane_rad: f64,
+    /// Out-of-plane amplitude, rad.
+    pub out_of_plane_rad: f64,
+}
+
+/// The angles (theta, beta) of the tether direction (from body 2 toward body 1) in orbital axes.
+fn tether_angles(r21: [f64; 3]) -> (f64, f64) {
+    let n = (r21[0].powi(2) + r21[1].powi(2) + r21[2].powi(2)).sqrt();
+    let e = [-r21[0] / n, -r21[1] / n, -r21[2] / n];
+    (e[1].clamp(-1.0, 1.0).asin(), e[2].atan2(e[0]))
+}
+
+/// The swing amplitudes from the last two samples of a run (rates by a backward difference over the
+/// output interval).
+pub fn swing(run: &ChainRun, omega: f64) -> Swing {
+    let s = &run.samples;
+    let (a, b) = (&s[s.len().saturating_sub(2)], &s[s.len() - 1]);
+    let (ta, ba) = tether_angles(end_body_relative(a));
+    let (tb, bb) = tether_angles(end_body_relative(b));
+    let dt = b.t - a.t;
+    let (rt, rb) = if dt > 0.0 {
+        ((tb - ta) / dt, (bb - ba) / dt)
+    } else {
+        (0.0, 0.0)
+    };
+    Swing {
+        in_plane_rad: (tb * tb + (rt / (3f64.sqrt() * omega)).powi(2)).sqrt(),
+        out_of_plane_rad: (bb * bb + (rb / (2.0 * omega)).powi(2)).sqrt(),
+    }
+}
+
+/// What a study keeps of one run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Outcome {
+    /// The variant.
+    pub variant: String,
+    /// The paper's error measures against the nominal program.
+    pub errors: ChainErrors,
+    /// Libration amplitudes at the end.
+    pub swing: Swing,
+    /// Number of points at the end.
+    pub n_points: usize,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Wall-clock time of the run, s (a measurement: varies between runs).
+    pub wall_s: f64,
+    /// Body 2 relative to body 1 in orbital axes at the output times (t, x, y, z), m; kept only when
+    /// asked for (work-precision comparisons).
+    #[serde(skip)]
+    pub track: Vec<(f64, [f64; 3])>,
+}
+
+/// Run one variant of a scenario and reduce it to an [`Outcome`]; `keep_track` keeps the end body's
+/// relative trajectory at the output times.
+pub fn run_case(
+    base: &ChainScenario,
+    variant: &Variant,
+    keep_track: bool,
+) -> Result<Outcome, StudyError> {
+    let (spec, sep) = variant.apply(base)?;
+    let t0 = std::time::Instant::now();
+    let (prog, run) =
+        run_chain_with(base, &spec, &sep, |_, _| {}).map_err(|e| StudyError::Run {
+            variant: variant.label(),
+            message: e.to_string(),
+        })?;
+    let wall_s = t0.elapsed().as_secs_f64();
+    let om = spec.orbit.omega();
+    let dt = spec.dt_out;
+    let track = if keep_track {
+        run.samples
+            .iter()
+            .filter(|s| {
+                let k = s.t / dt;
+                (k - k.round()).abs() < 1e-9 * k.max(1.0)
+            })
+            .map(|s| (s.t, end_body_relative(s)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Ok(Outcome {
+        variant: variant.label(),
+        errors: errors(&spec, &prog, &run),
+        swing: swing(&run, om),
+        n_points: run.samples.last().map_or(0, |s| s.n),
+        steps: run.steps,
+        wall_s,
+        track,
+    })
+}
+
+/// Run many variants in parallel (rayon), in order, calling `done()` after each finishes.
+pub fn run_all(
+    base: &ChainScenario,
+    variants: &[Variant],
+    keep_track: bool,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<Outcome>, StudyError> {
+    use rayon::prelude::*;
+    variants
+        .par_iter()
+        .map(|v| {
+            let r = run_case(base, v, keep_track);
+            done();
+            r
+        })
+        .collect()
+}
+
+/// A progress bar over `n` runs on a terminal (hidden otherwise, as indicatif does when stderr is not a
+/// terminal).
+pub fn progress_bar(n: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{what} {{bar:40}} {{pos}}/{{len}} runs, {{elapsed}} elapsed, eta {{eta}}"
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Quantities of an [`Outcome`] that the studies tabulate and plot, with their names and units.
+pub const MEASURES: [(&str, &str); 7] = [
+    ("final_length_error_m", "m"),
+    ("final_rate_error_m_per_s", "m/s"),
+    ("max_length_error_m", "m"),
+    ("max_rate_error_m_per_s", "m/s"),
+    ("end_body_offset_m", "m"),
+    ("swing_in_plane_deg", "deg"),
+    ("max_cm_altitude_deviation_m", "m"),
+];
+
+impl Outcome {
+    /// The value of one of [`MEASURES`].
+    pub fn measure(&self, name: &str) -> f64 {
+        let e = &self.errors;
+        match name {
+            "final_length_error_m" => e.final_length_error_m,
+            "final_rate_error_m_per_s" => e.final_rate_error_m_per_s,
+            "max_length_error_m" => e.max_length_error_m,
+            "max_rate_error_m_per_s" => e.max_rate_error_m_per_s,
+            "end_body_offset_m" => e.end_body_offset_m,
+            "swing_in_plane_deg" => self.swing.in_plane_rad.to_degrees(),
+            "swing_out_of_plane_deg" => self.swing.out_of_plane_rad.to_degrees(),
+            "max_cm_altitude_deviation_m" => e.max_cm_altitude_deviation_m,
+            _ => f64::NAN,
+        }
+    }
+}
+
+/// CSV of outcomes: one row per run, the variant's parameter value in the first column.
+pub fn outcomes_csv(param: &str, values: &[f64], outcomes: &[Outcome]) -> String {
+    let mut s = format!(
+        "{param},final_length_error_m,final_rate_error_m_per_s,max_length_error_m,max_rate_error_m_per_s,\
+         end_body_offset_m,swing_in_plane_deg,swing_out_of_plane_deg,max_cm_altitude_deviation_m,n_points,steps\n"
+    );
+    for (v, o) in values.iter().zip(outcomes) {
+        let e = &o.errors;
+        s.push_str(&format!(
+            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{}\n",
+            v,
+            e.final_length_error_m,
+            e.final_rate_error_m_per_s,
+            e.max_length_error_m,
+            e.max_rate_error_m_per_s,
+            e.end_body_offset_m,
+            o.swing.in_plane_rad.to_degrees(),
+            o.swing.out_of_plane_rad.to_degrees(),
+            e.max_cm_altitude_deviation_m,
+            o.n_points,
+            o.steps
+        ));
+    }
+    s
+}

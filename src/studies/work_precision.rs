@@ -1,0 +1,106 @@
+//! Work-precision of the chain integration methods: computing time against the error of the run, for
+//! each method at several relative tolerances, against a reference run at a tighter tolerance.
+//!
+//! The error of a run is the largest distance, over the common output times, between its end body
+//! (relative to body 1, orbital axes) and the reference's: the quantity of Figs. 5a, 5b. Runs are made one
+//! after the other (never in parallel), so that their times are comparable.
+
+use super::{run_case, Outcome, StudyError, Variant};
+use crate::chain::simulate::ChainMethod;
+use crate::scenario::ChainScenario;
+
+/// One point of the work-precision diagram.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct WorkPoint {
+    /// The method's label.
+    pub method: String,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Wall-clock time, s.
+    pub wall_s: f64,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Largest end-body position difference from the reference, m (infinite if the run failed).
+    pub error_m: f64,
+    /// The run's maximum length error |l - L|, m (to show which tolerances change the answer).
+    pub max_length_error_m: f64,
+    /// Why the run failed, if it did.
+    pub failure: Option<String>,
+}
+
+/// The largest distance between two end-body tracks at their common times, m.
+pub fn track_difference(a: &[(f64, [f64; 3])], b: &[(f64, [f64; 3])]) -> f64 {
+    let mut j = 0;
+    let mut worst = 0.0f64;
+    for (t, p) in a {
+        while j < b.len() && b[j].0 < *t - 1e-9 * t.abs().max(1.0) {
+            j += 1;
+        }
+        if j < b.len() && (b[j].0 - t).abs() <= 1e-9 * t.abs().max(1.0) {
+            let q = b[j].1;
+            let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+            worst = worst.max(d);
+        }
+    }
+    worst
+}
+
+/// Run the reference (`reference` method at `reference_rtol`) and every method at every tolerance, in
+/// turn; `done()` after each run. A failed run is kept as a point with infinite error and its reason.
+pub fn work_precision(
+    base: &ChainScenario,
+    methods: &[ChainMethod],
+    rtols: &[f64],
+    reference: (ChainMethod, f64),
+    done: &dyn Fn(),
+) -> Result<(Outcome, Vec<WorkPoint>), StudyError> {
+    let r = run_case(base, &Variant::Method(reference.0, reference.1), true)?;
+    done();
+    let mut points = Vec::new();
+    for &m in methods {
+        for &rtol in rtols {
+            let p = match run_case(base, &Variant::Method(m, rtol), true) {
+                Ok(o) => WorkPoint {
+                    method: m.label(),
+                    rtol,
+                    wall_s: o.wall_s,
+                    steps: o.steps,
+                    error_m: track_difference(&o.track, &r.track),
+                    max_length_error_m: o.errors.max_length_error_m,
+                    failure: None,
+                },
+                Err(StudyError::Run { message, .. }) => WorkPoint {
+                    method: m.label(),
+                    rtol,
+                    wall_s: f64::NAN,
+                    steps: 0,
+                    error_m: f64::INFINITY,
+                    max_length_error_m: f64::NAN,
+                    failure: Some(message),
+                },
+                Err(e) => return Err(e),
+            };
+            done();
+            points.push(p);
+        }
+    }
+    Ok((r, points))
+}
+
+/// CSV of the work-precision points.
+pub fn work_precision_csv(points: &[WorkPoint]) -> String {
+    let mut s = String::from("method,rtol,wall_s,steps,error_m,max_length_error_m,failure\n");
+    for p in points {
+        s.push_str(&format!(
+            "{},{:e},{:.4},{},{:.6e},{:.6e},{}\n",
+            p.method,
+            p.rtol,
+            p.wall_s,
+            p.steps,
+            p.error_m,
+            p.max_length_error_m,
+            p.failure.as_deref().unwrap_or("").replace(',', ";")
+        ));
+    }
+    s
+}
