@@ -275,6 +275,23 @@ pub fn fig5(
     render(&fig, path)
 }
 
+/// A vertical range with 35 % headroom above the data (room for the legend at the top).
+fn with_headroom(f: Figure) -> Figure {
+    let ys: Vec<f64> = f
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .filter(|y| y.is_finite())
+        .collect();
+    if ys.is_empty() {
+        return f;
+    }
+    let lo = ys.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let span = if hi > lo { hi - lo } else { hi.abs().max(1e-9) };
+    f.y_range(lo - 0.05 * span, hi + 0.35 * span)
+}
+
 const PALETTE: [(u8, u8, u8); 6] = [
     (0, 0, 0),
     (200, 0, 0),
@@ -333,7 +350,7 @@ pub fn convergence(
                     );
                 }
             }
-            f
+            with_headroom(f)
         })
         .collect();
     render_grid(&figs, 2, path, (1600, 1200))
@@ -415,7 +432,7 @@ pub fn sweep(
                         .markers(MarkerShape::Circle),
                 );
             }
-            f
+            with_headroom(f)
         })
         .collect();
     render_grid(&figs, 2, path, (1600, 1200))

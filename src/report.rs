@@ -176,7 +176,11 @@ pub fn scenario_section(
                 "| `{}` ({}) | {} | {} | {} | {} | {} | {} | {} |",
                 pv.quantity,
                 pv.unit,
-                fmt(pv.value),
+                match pv.bound.as_deref() {
+                    Some("at_most") => format!("<= {}", fmt(pv.value)),
+                    Some("at_least") => format!(">= {}", fmt(pv.value)),
+                    _ => fmt(pv.value),
+                },
                 row.ours.map_or("-".into(), fmt),
                 row.ours.map_or("-".into(), |o| fmt(o - pv.value)),
                 fmt(pv.tolerance),

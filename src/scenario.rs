@@ -882,12 +882,14 @@ impl Scenario {
                 let spread = match m.distribution.as_str() {
                     "normal" => Spread::Normal,
                     "uniform" => Spread::Uniform,
-                    o => return Err(ScenarioError::Parse {
-                        path: self.path.clone(),
-                        message: format!(
+                    o => {
+                        return Err(ScenarioError::Parse {
+                            path: self.path.clone(),
+                            message: format!(
                             "monte_carlo.distribution = `{o}`: expected \"normal\" or \"uniform\""
                         ),
-                    }),
+                        })
+                    }
                 };
                 let spec = MonteCarloSpec {
                     runs: m.runs,

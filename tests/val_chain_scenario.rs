@@ -51,6 +51,36 @@ fn val_input_bad_chain_scenarios_name_the_key() {
             good.replace("[chain]", "[chain]\nsegments = 3"),
             "segments",
         ),
+        (
+            "bad_method",
+            good.replace("method = \"tsit45\"", "method = \"rk4\""),
+            "chain.method",
+        ),
+        (
+            "bad_linear_algebra",
+            good.replace("[chain]", "[chain]\nlinear_algebra = \"banded\""),
+            "chain.linear_algebra",
+        ),
+        (
+            "negative_brake_minimum",
+            good.replace("[chain]", "[chain]\nF_min_N = -0.02"),
+            "chain.F_min_N",
+        ),
+        (
+            "bad_distribution",
+            good.replace("distribution = \"normal\"", "distribution = \"cauchy\""),
+            "monte_carlo.distribution",
+        ),
+        (
+            "negative_spread",
+            good.replace("d_theta_spread_deg = 10.0", "d_theta_spread_deg = -1.0"),
+            "monte_carlo.d_theta_spread_deg",
+        ),
+        (
+            "bad_bound",
+            good.replace("bound = \"at_most\"", "bound = \"below\""),
+            "bound",
+        ),
     ];
     for (name, text, key) in cases {
         assert_rejected(&format!("chain_bad_{name}"), &text, key);

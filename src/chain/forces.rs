@@ -158,35 +158,57 @@ impl ChainModel<'_> {
     pub fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.chain.n();
         let mu = self.params.mu;
+        let (c, eta) = (self.params.stiffness, self.params.damping);
         let (rr, _) = self.reference.at(t);
+        let big = norm(rr);
         for k in 0..n {
             let q = v3(y, ir(k));
-            let g = gravity_difference(mu, rr, q);
+            let g = gravity_difference_from(mu, rr, big, q);
             for j in 0..3 {
                 dy[ir(k) + j] = y[iv(k) + j];
                 dy[iv(k) + j] = g[j];
             }
         }
+        // the links: the same tension as [`Self::tension`], with the distance computed once
+        let il = idx_l(n);
+        let first_rest = self.chain.first_rest(y[il]);
+        let (mut t0, mut t0e) = (0.0, 0.0);
         for k in 0..n - 1 {
+            let rest = if k == 0 {
+                first_rest
+            } else {
+                self.chain.fixed_rest[k - 1]
+            };
             let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
             let d = norm(dr);
-            let tk = self.tension(y, k);
+            if d < rest {
+                continue;
+            }
+            let te = c * (d / rest - 1.0);
+            let mut tk = te;
+            if eta != 0.0 {
+                let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
+                let rest_rate = self.rest_rate(y, k);
+                tk += eta * (dot(dr, dv) / (d * rest) - d * rest_rate / (rest * rest));
+            }
+            if k == 0 {
+                (t0, t0e) = (tk, te);
+            }
             if tk != 0.0 {
+                let s = tk / d;
+                let (a, b) = (1.0 / self.chain.masses[k], 1.0 / self.chain.masses[k + 1]);
                 for j in 0..3 {
-                    let f = tk * dr[j] / d;
-                    dy[iv(k) + j] += f / self.chain.masses[k];
-                    dy[iv(k + 1) + j] -= f / self.chain.masses[k + 1];
+                    let f = s * dr[j];
+                    dy[iv(k) + j] += f * a;
+                    dy[iv(k + 1) + j] -= f * b;
                 }
             }
         }
-        let il = idx_l(n);
         match self.mechanism {
             Mechanism::Locked => dy[il..il + 4].fill(0.0),
             Mechanism::Release(brake) => {
                 let (l, v) = (y[il], y[il + 1]);
                 let f = brake.force(t, l, v);
-                let t0 = self.tension(y, 0);
-                let t0e = self.elastic_tension(y, 0);
                 dy[il] = v;
                 dy[il + 1] = (t0 - f) / self.params.m_i;
                 dy[il + 2] = f * v;
@@ -349,10 +371,14 @@ impl ChainModel<'_> {
 /// -mu [q / |r|^3 + r_ref (1/|r|^3 - 1/|r_ref|^3)], with |r_ref|^3 - |r|^3 written through
 /// |r_ref|^2 - |r|^2 = -(2 r_ref . q + |q|^2). With r_ref = 0 it is the plain -mu r / |r|^3.
 pub fn gravity_difference(mu: f64, r_ref: [f64; 3], q: [f64; 3]) -> [f64; 3] {
+    gravity_difference_from(mu, r_ref, norm(r_ref), q)
+}
+
+/// As [`gravity_difference`], with |r_ref| given (`big`), computed once per right-hand side.
+fn gravity_difference_from(mu: f64, r_ref: [f64; 3], big: f64, q: [f64; 3]) -> [f64; 3] {
     let r = [r_ref[0] + q[0], r_ref[1] + q[1], r_ref[2] + q[2]];
     let rn = norm(r);
     let rn3 = rn * rn * rn;
-    let big = norm(r_ref);
     if big == 0.0 {
         return [-mu * r[0] / rn3, -mu * r[1] / rn3, -mu * r[2] / rn3];
     }

@@ -335,9 +335,10 @@ pub fn work_precision_command(
     let fig = fig_dir.join(format!("{tag}_work_precision.png"));
     crate::figures::work_precision(
         &format!(
-            "Work-precision, {} ({} m segments)",
-            sc.file.title.split('(').next().unwrap_or("").trim(),
-            cs.spec.segment
+            "Work-precision, chain model, {}, separation error {:.0} deg, {} km segments",
+            law_label(&cs),
+            (cs.separation.d_theta - cs.nominal.initial.theta).to_degrees(),
+            cs.spec.segment * 1e-3
         ),
         &points,
         &fig,

@@ -129,7 +129,7 @@ pub fn reported(o: &Outcome) -> [f64; 3] {
 
 /// Names and units of [`reported`].
 pub const REPORTED: [(&str, &str); 3] = [
-    ("final length error |l - L|", "m"),
+    ("final length error abs(l - L)", "m"),
     ("final in-plane swing amplitude", "deg"),
     ("end point position error", "m"),
 ];

@@ -1,0 +1,45 @@
+//! The studies (issue 6 targets): the full convergence study of the law (24) paper case (segments 3, 2,
+//! 1, 0.5, 0.25 km, ideal and -20 deg, in parallel on this machine's cores), and Monte Carlo runs with 3 km
+//! segments (the target is 1000 runs in 2 minutes; 50 runs are timed here and the cost is linear in the
+//! number of runs, each run being independent).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+use std::path::Path;
+use tether_deploy::scenario::{ChainScenario, Scenario};
+use tether_deploy::studies::convergence::convergence;
+use tether_deploy::studies::monte_carlo::monte_carlo;
+
+fn law24() -> ChainScenario {
+    Scenario::load(Path::new("paper-cases/chain_law24_fig5a.toml"))
+        .unwrap()
+        .chain()
+        .unwrap()
+}
+
+fn bench_convergence(c: &mut Criterion) {
+    let base = law24();
+    let mut g = c.benchmark_group("studies");
+    g.sample_size(10);
+    g.bench_function("convergence_law24_minus20deg_5_segment_lengths", |b| {
+        b.iter(|| {
+            black_box(
+                convergence(&base, &[3000.0, 2000.0, 1000.0, 500.0, 250.0], &|| {})
+                    .unwrap()
+                    .fits
+                    .len(),
+            )
+        })
+    });
+    let mut mc = base
+        .monte_carlo
+        .expect("the scenario has a [monte_carlo] section");
+    mc.runs = 50;
+    g.bench_function("monte_carlo_law24_3km_50_runs", |b| {
+        b.iter(|| black_box(monte_carlo(&base, &mc, &|| {}).unwrap().outcomes.len()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_convergence);
+criterion_main!(benches);
