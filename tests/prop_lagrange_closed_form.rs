@@ -25,7 +25,16 @@ fn scale(acc: &[f64; 3], y: &[f64; 6], omega: f64, f_over_m: f64) -> [f64; 3] {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    // A fixed seed, so that CI runs the same cases every time; set PROPTEST_RNG_SEED to explore others.
+    #![proptest_config(ProptestConfig {
+        cases: 400,
+        rng_seed: if std::env::var("PROPTEST_RNG_SEED").is_ok() {
+            ProptestConfig::default().rng_seed
+        } else {
+            proptest::test_runner::RngSeed::Fixed(20261214)
+        },
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn prop_closed_form_equals_lagrange_ad(

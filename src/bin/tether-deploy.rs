@@ -678,10 +678,12 @@ fn studies_section(
          `work-precision`, `sweep`, `monte-carlo`); discussion in `validation/CHAIN.md`.\n\n### Convergence in the segment length\n\n",
     );
     let segs = [3000.0, 2000.0, 1000.0, 500.0, 250.0];
+    let mut convs = Vec::new();
     for c in &chain_cases {
         eprintln!("reproduce: convergence of {}", c.display());
-        let (text, _) = converge_command(c, &segs, &data, &fdir)?;
+        let (text, res) = converge_command(c, &segs, &data, &fdir)?;
         md.push_str(&text);
+        convs.push(res);
     }
     md.push_str("### Work-precision\n\n");
     eprintln!("reproduce: work-precision");
@@ -694,6 +696,7 @@ fn studies_section(
         &fdir,
     )?;
     md.push_str(&text);
+    let mut sweeps = Vec::new();
     md.push_str("\n### Sweeps\n\nm_i, L'(0) and the out-of-plane error are swept about the ideal in-plane direction; the in-plane error about 0.\n\n");
     for (param, lo, hi, n) in [
         (SweepParam::MechanismInertia, 0.2, 1.0, 9),
@@ -703,10 +706,12 @@ fn studies_section(
     ] {
         eprintln!("reproduce: sweep of {}", param.column());
         let fig = fdir.join(format!("sweep_{}.png", param.column()));
-        let (text, _) = sweep_command(&chain_cases, param, &linspace(lo, hi, n), &data, &fig)?;
+        let (text, cases) = sweep_command(&chain_cases, param, &linspace(lo, hi, n), &data, &fig)?;
         md.push_str(&text);
         md.push('\n');
+        sweeps.push((param, cases));
     }
+    md.push_str(&claims_table(&convs, &sweeps));
     md.push_str("### Monte Carlo of the separation errors\n\n");
     for c in &chain_cases {
         eprintln!("reproduce: Monte Carlo of {}", c.display());
@@ -714,4 +719,88 @@ fn studies_section(
         md.push('\n');
     }
     Ok(md)
+}
+
+/// The paper's claims on the distributed model that the studies test, beside our numbers (law (24) case:
+/// the first of `convs` and of each sweep's cases).
+fn claims_table(
+    convs: &[Vec<(String, tether_deploy::studies::convergence::Convergence)>],
+    sweeps: &[(
+        tether_deploy::studies::sweep::SweepParam,
+        Vec<tether_deploy::studies::sweep::SweepCase>,
+    )],
+) -> String {
+    use tether_deploy::studies::sweep::SweepParam;
+    let range = |p: SweepParam, m: &str| -> (f64, f64) {
+        sweeps
+            .iter()
+            .find(|(q, _)| *q == p)
+            .map(|(_, cases)| {
+                let v: Vec<f64> = cases[0].2.iter().map(|o| o.measure(m)).collect();
+                (
+                    v.iter().cloned().fold(f64::INFINITY, f64::min),
+                    v.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+                )
+            })
+            .unwrap_or((f64::NAN, f64::NAN))
+    };
+    let at = |p: SweepParam, x: f64, m: &str| -> f64 {
+        sweeps
+            .iter()
+            .find(|(q, _)| *q == p)
+            .and_then(|(_, cases)| {
+                cases[0]
+                    .1
+                    .iter()
+                    .position(|v| (v - x).abs() < 1e-9)
+                    .map(|i| cases[0].2[i].measure(m))
+            })
+            .unwrap_or(f64::NAN)
+    };
+    let f = |v: f64| tether_deploy::plots::format_number(v, 3);
+    let (mi_f, mi_m) = (
+        range(SweepParam::MechanismInertia, "final_length_error_m"),
+        range(SweepParam::MechanismInertia, "max_length_error_m"),
+    );
+    let (v_f, v_m) = (
+        range(SweepParam::SeparationSpeed, "final_length_error_m"),
+        range(SweepParam::SeparationSpeed, "max_length_error_m"),
+    );
+    let off20 = at(SweepParam::InPlane, -20.0, "end_body_offset_m");
+    let off_v = range(SweepParam::SeparationSpeed, "end_body_offset_m").1;
+    let off_m = range(SweepParam::MechanismInertia, "end_body_offset_m").1;
+    let mut s = String::from(
+        "### The paper's claims on the distributed model, tested by the studies\n\n\
+         Law (24) case, 3 km segments unless stated. Tests: `tests/val_studies.rs`, `tests/val_paper_chain.rs`.\n\n\
+         | claim | paper | ours | verdict |\n|---|---|---|---|\n",
+    );
+    s.push_str(&format!(
+        "| m_i in [0.2, 1] kg | 'almost no effect on the magnitude of errors' | final l - L {} .. {} m, max abs(l - L) {} .. {} m | agrees |\n",
+        f(mi_f.0), f(mi_f.1), f(mi_m.0), f(mi_m.1)
+    ));
+    s.push_str(&format!(
+        "| L'(0) = 2.5 +/- 0.5 m/s | 'does not add up to control errors' | final l - L {} .. {} m; max abs(l - L) {} .. {} m (start transient) | agrees for the final errors |\n",
+        f(v_f.0), f(v_f.1), f(v_m.0), f(v_m.1)
+    ));
+    s.push_str(&format!(
+        "| the direction error matters most | 'the highest effect' | end point offset: {} m at -20 deg against at most {} m over the V0 and m_i ranges | agrees (final state) |\n",
+        f(off20), f(off_v.max(off_m))
+    ));
+    if let Some(law24) = convs.first() {
+        if let Some((_, c)) = law24.iter().find(|(l, _)| l != "ideal separation") {
+            let m = |name: &str, i: usize| c.outcomes[i].measure(name);
+            let k = c.outcomes.len() - 1;
+            s.push_str(&format!(
+                "| 1-3 km segments suffice | 'a further increase in the number of points hardly changed the results' | -20 deg: end point offset {} m at 3 km, {} m at {} km; max abs(l - L) {} m at 3 km, {} m at {} km | final state agrees; max error **differs**: see ERRATA D8 |\n",
+                f(m("end_body_offset_m", 0)),
+                f(m("end_body_offset_m", k)),
+                c.segments[k] * 1e-3,
+                f(m("max_length_error_m", 0)),
+                f(m("max_length_error_m", k)),
+                c.segments[k] * 1e-3
+            ));
+        }
+    }
+    s.push('\n');
+    s
 }

@@ -196,7 +196,8 @@ pub enum StabilityError {
 }
 
 /// The critical gain a*: with b = 0, all eigenvalues are purely imaginary for a > a* (proposition 2).
-/// Found by bisection on the eigenvalues of the AD Jacobian in a in [-20, 50], to 1e-10.
+/// Found by bisection on the eigenvalues of the AD Jacobian, starting from a in [-20, 50] and widening
+/// the interval geometrically when a* lies outside (up to |a| = 1e6), to 1e-10 relative.
 pub fn a_star(
     model: &NominalModel,
     l_end: f64,
@@ -207,7 +208,15 @@ pub fn a_star(
         let law = EndStateLaw::new(model, a, 0.0, l_end, ve)?;
         Ok(all_imaginary(&eigenvalues(model, &law, eq)))
     };
+    // start from [-20, 50] (the paper's systems: a* near 3) and widen geometrically for extreme systems
+    // (a tether nearly as heavy as body 1 with v_e frozen gives a* = 3 (1 + L v_e'/v_e) far above 50)
     let (mut lo, mut hi) = (-20.0, 50.0);
+    while test(lo)? && lo > -1e6 {
+        lo *= 4.0;
+    }
+    while !test(hi)? && hi < 1e6 {
+        hi *= 4.0;
+    }
     if test(lo)? || !test(hi)? {
         return Err(StabilityError::NotBracketed {
             what: "a*",
@@ -216,7 +225,7 @@ pub fn a_star(
             why: "the b = 0 eigenvalues do not change from non-imaginary to imaginary there".into(),
         });
     }
-    while hi - lo > 1e-10 {
+    while hi - lo > 1e-10 * hi.abs().max(1.0) {
         let m = 0.5 * (lo + hi);
         if test(m)? {
             hi = m;
@@ -228,7 +237,8 @@ pub fn a_star(
 }
 
 /// The critical gain b* for a given a (> a*): for b > b* two eigenvalues are real and negative
-/// (proposition 4). Bisection on the count of real negative eigenvalues in b in (0, 1000], to 1e-9.
+/// (proposition 4). Bisection on the count of real negative eigenvalues in b in (0, 1000] (widened
+/// tenfold up to 1e8 when b* lies beyond), to 1e-9 relative.
 pub fn b_star(
     model: &NominalModel,
     a: f64,
@@ -241,6 +251,9 @@ pub fn b_star(
         Ok(real_negative_count(&eigenvalues(model, &law, eq)))
     };
     let (mut lo, mut hi) = (1e-9, 1000.0);
+    while count(hi)? < 2 && hi < 1e8 {
+        hi *= 10.0;
+    }
     if count(lo)? >= 2 || count(hi)? < 2 {
         return Err(StabilityError::NotBracketed {
             what: "b*",

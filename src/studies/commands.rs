@@ -79,10 +79,24 @@ pub fn converge_command(
             .trim_end(),
     );
     csv.push('\n');
-    for (label, d_theta) in &cases {
-        let mut base = sc.chain()?;
-        base.separation.d_theta = *d_theta;
-        let c = convergence(&base, segments_m, &|| bar.inc(1))?;
+    // both cases at once, so that the short runs of one fill the cores while the other's finest runs
+    let bases = cases
+        .iter()
+        .map(|(_, d_theta)| {
+            let mut base = sc.chain()?;
+            base.separation.d_theta = *d_theta;
+            Ok(base)
+        })
+        .collect::<Result<Vec<_>, crate::scenario::ScenarioError>>()?;
+    let studies: Vec<Result<Convergence, super::StudyError>> = {
+        use rayon::prelude::*;
+        bases
+            .par_iter()
+            .map(|b| convergence(b, segments_m, &|| bar.inc(1)))
+            .collect()
+    };
+    for ((label, _), c) in cases.iter().zip(studies) {
+        let c = c?;
         let rows = outcomes_csv("segment_m", &c.segments, &c.outcomes);
         for line in rows.lines().skip(1) {
             let _ = writeln!(csv, "{label},{line}");
