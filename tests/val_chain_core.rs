@@ -434,3 +434,55 @@ fn val_chain_sparsity_pattern_keeps_slack_links() {
     }
     assert!(taut.len() < (6 * n + 4) * (6 * n + 4) / 2);
 }
+
+#[test]
+fn val_analytic_chain_highest_axial_mode() {
+    // A deployed chain of 31 points (1 km sections of 0.2 kg, stiffness c / 1000 m) between end bodies of
+    // 14 kg and 10 kg, mechanism locked. Its highest mode is the axial mode of the 29 light interior
+    // points between nearly fixed ends: omega = 2 sqrt(k / m) sin(N pi / (2 (N + 1))), N = 29. The
+    // Jacobian's largest |eigenvalue| (from the analytic Jacobian-vector product) must match it to 1e-3:
+    // the ends are not fixed (m / M = 0.02, entering through the mode's small amplitude at the ends,
+    // ~ 0.02 sin^2(pi / 30) ~ 2e-4), and the gravity gradient and the geometric stiffness T / l add
+    // ~ Omega^2 / omega^2 ~ 1e-8. This is also the mode that bounds the explicit method's step
+    // (validation/CHAIN.md).
+    let n = 31;
+    let seg = 1000.0;
+    let mut masses = vec![0.2; n];
+    masses[0] = 14.0;
+    masses[n - 1] = 10.0;
+    let pos: Vec<f64> = (0..n).map(|k| -(k as f64) * seg).collect();
+    let (chain, y) = hanging(&masses, &pos, 1e-5, 7.371e6, 0.0);
+    let params = ChainParams::new(MU, 7070.0, 0.0, 0.3).unwrap();
+    let model = ChainModel {
+        params: &params,
+        chain: &chain,
+        reference: Reference::Absolute,
+        mechanism: Mechanism::Locked,
+    };
+    let nn = y.len();
+    let mut j = nalgebra::DMatrix::<f64>::zeros(nn, nn);
+    for c in 0..nn {
+        let mut u = vec![0.0; nn];
+        u[c] = 1.0;
+        let mut jv = vec![0.0; nn];
+        model.jvp(0.0, &y, &u, &mut jv);
+        for r in 0..nn {
+            j[(r, c)] = jv[r];
+        }
+    }
+    let top = j
+        .complex_eigenvalues()
+        .iter()
+        .map(|e| e.norm())
+        .fold(0.0, f64::max);
+    // the rest length is the distance / (1 + strain), so k = c / rest
+    let rest = chain.fixed_rest[0];
+    let nint = (n - 2) as f64;
+    let expected = 2.0
+        * (7070.0 / rest / 0.2f64).sqrt()
+        * (nint * std::f64::consts::PI / (2.0 * (nint + 1.0))).sin();
+    assert!(
+        (top - expected).abs() <= 1e-3 * expected,
+        "highest mode {top} vs {expected} rad/s"
+    );
+}
