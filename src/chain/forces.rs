@@ -117,33 +117,42 @@ fn iv(k: usize) -> usize {
 }
 
 impl ChainModel<'_> {
+    /// Tensions (total, elastic) of link k, N, given its rest length and the vector dr between its ends
+    /// with length d: elastic c (d/l_k - 1) plus damping on the strain rate if taut, (0, 0) if slack. The
+    /// one formula behind [`Self::tension`], [`Self::elastic_tension`] and [`Self::rhs`].
+    fn link_tensions(&self, y: &[f64], k: usize, rest: f64, dr: [f64; 3], d: f64) -> (f64, f64) {
+        if d < rest {
+            return (0.0, 0.0);
+        }
+        let te = self.params.stiffness * (d / rest - 1.0);
+        let eta = self.params.damping;
+        if eta == 0.0 {
+            return (te, te);
+        }
+        let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
+        let rest_rate = self.rest_rate(y, k);
+        // damping on the strain rate d/dt (d / l - 1) = d'/l - d l'/l^2 (l' = V_l for link 0)
+        (
+            te + eta * (dot(dr, dv) / (d * rest) - d * rest_rate / (rest * rest)),
+            te,
+        )
+    }
+
+    /// (total, elastic) tensions of link k at the state, N.
+    fn tensions_at(&self, y: &[f64], k: usize) -> (f64, f64) {
+        let rest = self.chain.rest(k, y[idx_l(self.chain.n())]);
+        let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
+        self.link_tensions(y, k, rest, dr, norm(dr))
+    }
+
     /// Elastic tension of link k at the state (N): c (d/l_k - 1) if taut, else 0.
     pub fn elastic_tension(&self, y: &[f64], k: usize) -> f64 {
-        let l = y[idx_l(self.chain.n())];
-        let rest = self.chain.rest(k, l);
-        let d = norm(sub(v3(y, ir(k + 1)), v3(y, ir(k))));
-        if d >= rest {
-            self.params.stiffness * (d / rest - 1.0)
-        } else {
-            0.0
-        }
+        self.tensions_at(y, k).1
     }
 
     /// Total tension of link k (elastic plus damping), N.
     pub fn tension(&self, y: &[f64], k: usize) -> f64 {
-        let l = y[idx_l(self.chain.n())];
-        let rest = self.chain.rest(k, l);
-        let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
-        let d = norm(dr);
-        if d >= rest {
-            let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
-            let rest_rate = self.rest_rate(y, k);
-            // damping on the strain rate d/dt (d / l - 1) = d'/l - d l'/l^2 (l' = V_l for link 0)
-            self.params.stiffness * (d / rest - 1.0)
-                + self.params.damping * (dot(dr, dv) / (d * rest) - d * rest_rate / (rest * rest))
-        } else {
-            0.0
-        }
+        self.tensions_at(y, k).0
     }
 
     /// Rate of change of the rest length of link k (m/s): V_l for the first link while releasing, else 0.
@@ -158,7 +167,6 @@ impl ChainModel<'_> {
     pub fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.chain.n();
         let mu = self.params.mu;
-        let (c, eta) = (self.params.stiffness, self.params.damping);
         let (rr, _) = self.reference.at(t);
         let big = norm(rr);
         for k in 0..n {
@@ -169,7 +177,7 @@ impl ChainModel<'_> {
                 dy[iv(k) + j] = g[j];
             }
         }
-        // the links: the same tension as [`Self::tension`], with the distance computed once
+        // the links, with each distance computed once
         let il = idx_l(n);
         let first_rest = self.chain.first_rest(y[il]);
         let (mut t0, mut t0e) = (0.0, 0.0);
@@ -181,22 +189,16 @@ impl ChainModel<'_> {
             };
             let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
             let d = norm(dr);
-            if d < rest {
-                continue;
-            }
-            let te = c * (d / rest - 1.0);
-            let mut tk = te;
-            if eta != 0.0 {
-                let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
-                let rest_rate = self.rest_rate(y, k);
-                tk += eta * (dot(dr, dv) / (d * rest) - d * rest_rate / (rest * rest));
-            }
+            let (tk, te) = self.link_tensions(y, k, rest, dr, d);
             if k == 0 {
                 (t0, t0e) = (tk, te);
             }
             if tk != 0.0 {
                 let s = tk / d;
-                let (a, b) = (1.0 / self.chain.masses[k], 1.0 / self.chain.masses[k + 1]);
+                let (a, b) = (
+                    1.0 / self.chain.masses[k],
+                    1.0 / self.chain.masses[k + 1],
+                );
                 for j in 0..3 {
                     let f = s * dr[j];
                     dy[iv(k) + j] += f * a;
