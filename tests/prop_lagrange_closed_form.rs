@@ -1,6 +1,7 @@
 //! The closed form (20)-(22) against the Lagrange equations (1) formed by automatic differentiation of
 //! T_c and Pi (eqs. 4-19), on random states and parameters.
 
+mod common;
 use proptest::prelude::*;
 use tether_deploy::nominal::equations::accelerations;
 use tether_deploy::nominal::lagrangian::{accelerations_lagrange, Gravity};
@@ -25,16 +26,8 @@ fn scale(acc: &[f64; 3], y: &[f64; 6], omega: f64, f_over_m: f64) -> [f64; 3] {
 }
 
 proptest! {
-    // A fixed seed, so that CI runs the same cases every time; set PROPTEST_RNG_SEED to explore others.
-    #![proptest_config(ProptestConfig {
-        cases: 400,
-        rng_seed: if std::env::var("PROPTEST_RNG_SEED").is_ok() {
-            ProptestConfig::default().rng_seed
-        } else {
-            proptest::test_runner::RngSeed::Fixed(20261214)
-        },
-        ..ProptestConfig::default()
-    })]
+    // common::proptest_config: a fixed seed, so that CI runs the same cases every time
+    #![proptest_config(common::proptest_config(400))]
 
     #[test]
     fn prop_closed_form_equals_lagrange_ad(

@@ -2,6 +2,7 @@
 //! parameters; the AD Jacobian against the closed-form characteristic polynomial; a* = 3 in the
 //! weightless, massive-base limit; and the reading under which a* < 3 (ERRATA E11).
 
+mod common;
 use proptest::prelude::*;
 use tether_deploy::design::stability::*;
 use tether_deploy::nominal::NominalModel;
@@ -19,17 +20,8 @@ fn model(m1: f64, m2: f64, rho_kg_per_km: f64, h_km: f64) -> NominalModel {
 const ROOT_TOL: f64 = 1e-9;
 
 proptest! {
-    // A fixed seed, so that CI runs the same 200 cases every time (a random seed found the two cases kept
-    // as tests below); set PROPTEST_RNG_SEED to explore other cases.
-    #![proptest_config(ProptestConfig {
-        cases: 200,
-        rng_seed: if std::env::var("PROPTEST_RNG_SEED").is_ok() {
-            ProptestConfig::default().rng_seed
-        } else {
-            proptest::test_runner::RngSeed::Fixed(20261214)
-        },
-        ..ProptestConfig::default()
-    })]
+    // common::proptest_config: a fixed seed (a random one found the two cases kept as tests below)
+    #![proptest_config(common::proptest_config(200))]
 
     #[test]
     fn prop_stability_propositions_hold_for_any_parameters(

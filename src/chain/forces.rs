@@ -195,10 +195,7 @@ impl ChainModel<'_> {
             }
             if tk != 0.0 {
                 let s = tk / d;
-                let (a, b) = (
-                    1.0 / self.chain.masses[k],
-                    1.0 / self.chain.masses[k + 1],
-                );
+                let (a, b) = (1.0 / self.chain.masses[k], 1.0 / self.chain.masses[k + 1]);
                 for j in 0..3 {
                     let f = s * dr[j];
                     dy[iv(k) + j] += f * a;

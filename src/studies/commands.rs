@@ -72,13 +72,7 @@ pub fn converge_command(
     }
     let bar = progress_bar(segments_m.len() * cases.len(), "converge");
     let mut results = Vec::new();
-    let mut csv = String::from("case,segment_m,");
-    csv.push_str(
-        outcomes_csv("x", &[], &[])
-            .trim_start_matches("x,")
-            .trim_end(),
-    );
-    csv.push('\n');
+    let mut csv = format!("case,segment_m,{}\n", super::OUTCOME_COLUMNS);
     // both cases at once, so that the short runs of one fill the cores while the other's finest runs
     let bases = cases
         .iter()

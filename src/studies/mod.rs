@@ -86,10 +86,8 @@ impl Variant {
 
     /// The chain settings and separation of the scenario with this change, validated.
     pub fn apply(&self, base: &ChainScenario) -> Result<(ChainSpec, Separation), ParamError> {
-        let mut cs = Parts {
-            spec: base.spec.clone(),
-            separation: base.separation,
-        };
+        let mut spec = base.spec.clone();
+        let mut sep = base.separation;
         let l_end = base.nominal.l_end;
         let theta0 = base.nominal.initial.theta;
         let beta0 = base.nominal.initial.beta;
@@ -106,45 +104,36 @@ impl Variant {
                     ));
                 }
                 let frac = base.spec.first_min / base.spec.segment;
-                cs.spec.segment = seg;
-                cs.spec.first_min = frac * seg;
-                cs.spec.n_final = k.round() as usize + 1;
+                spec.segment = seg;
+                spec.first_min = frac * seg;
+                spec.n_final = k.round() as usize + 1;
             }
             Variant::MechanismInertia(m_i) => {
                 let p = &base.spec.params;
-                cs.spec.params = ChainParams::new(p.mu, p.stiffness, p.damping, m_i)?;
+                spec.params = ChainParams::new(p.mu, p.stiffness, p.damping, m_i)?;
             }
             Variant::SeparationSpeed(v0) => {
-                cs.separation.v0 = crate::params::positive("separation speed", v0)?;
+                sep.v0 = crate::params::positive("separation speed", v0)?;
             }
             Variant::InPlaneError(d) => {
-                cs.separation.d_theta =
-                    theta0 + crate::params::finite("in-plane error", d)?.to_radians();
+                sep.d_theta = theta0 + crate::params::finite("in-plane error", d)?.to_radians();
             }
             Variant::OutOfPlaneError(d) => {
-                cs.separation.d_beta =
-                    beta0 + crate::params::finite("out-of-plane error", d)?.to_radians();
+                sep.d_beta = beta0 + crate::params::finite("out-of-plane error", d)?.to_radians();
             }
             Variant::Separation(v0, a, b) => {
-                cs.separation.v0 = crate::params::positive("separation speed", v0)?;
-                cs.separation.d_theta =
-                    theta0 + crate::params::finite("in-plane error", a)?.to_radians();
-                cs.separation.d_beta =
-                    beta0 + crate::params::finite("out-of-plane error", b)?.to_radians();
+                sep.v0 = crate::params::positive("separation speed", v0)?;
+                sep.d_theta = theta0 + crate::params::finite("in-plane error", a)?.to_radians();
+                sep.d_beta = beta0 + crate::params::finite("out-of-plane error", b)?.to_radians();
             }
             Variant::Method(m, rtol) => {
-                cs.spec.method = m;
-                cs.spec.rtol = rtol;
+                spec.method = m;
+                spec.rtol = rtol;
             }
         }
-        cs.spec.validate(l_end)?;
-        Ok((cs.spec, cs.separation))
+        spec.validate(l_end)?;
+        Ok((spec, sep))
     }
-}
-
-struct Parts {
-    spec: ChainSpec,
-    separation: Separation,
 }
 
 /// Libration amplitudes of the deployed tether at the end of a run, rad: the direction of body 2 seen from
@@ -306,12 +295,15 @@ impl Outcome {
     }
 }
 
+/// The columns of [`outcomes_csv`] after the parameter's, with units.
+pub const OUTCOME_COLUMNS: &str =
+    "final_length_error_m,final_rate_error_m_per_s,max_length_error_m,\
+    max_rate_error_m_per_s,end_body_offset_m,swing_in_plane_deg,swing_out_of_plane_deg,\
+    max_cm_altitude_deviation_m,n_points,steps";
+
 /// CSV of outcomes: one row per run, the variant's parameter value in the first column.
 pub fn outcomes_csv(param: &str, values: &[f64], outcomes: &[Outcome]) -> String {
-    let mut s = format!(
-        "{param},final_length_error_m,final_rate_error_m_per_s,max_length_error_m,max_rate_error_m_per_s,\
-         end_body_offset_m,swing_in_plane_deg,swing_out_of_plane_deg,max_cm_altitude_deviation_m,n_points,steps\n"
-    );
+    let mut s = format!("{param},{OUTCOME_COLUMNS}\n");
     for (v, o) in values.iter().zip(outcomes) {
         let e = &o.errors;
         s.push_str(&format!(

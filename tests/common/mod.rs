@@ -120,3 +120,18 @@ pub fn assert_rejected(name: &str, text: &str, key: &str) {
     assert_eq!(files, 0, "{name}: something was written");
     assert!(!err.contains("panicked"), "{name}: panic: {err}");
 }
+
+/// The property tests' configuration: `cases` cases from a fixed seed, so that CI runs the same cases
+/// every time; setting PROPTEST_RNG_SEED (proptest's own variable) explores others.
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    let default = proptest::test_runner::Config::default();
+    proptest::test_runner::Config {
+        cases,
+        rng_seed: if std::env::var("PROPTEST_RNG_SEED").is_ok() {
+            default.rng_seed
+        } else {
+            proptest::test_runner::RngSeed::Fixed(20261214)
+        },
+        ..default
+    }
+}
