@@ -366,10 +366,14 @@ pub struct ChainSection {
     /// Velocity rule of new points: "material" (default) or "interpolated".
     #[serde(default)]
     pub velocity_rule: Option<String>,
-    /// Integration method: the explicit "tsit45" (default, chosen on the work-precision study) or the
-    /// implicit "esdirk34", "tr_bdf2", "bdf".
+    /// Integration method: the explicit "tsit45" (default, chosen on the work-precision study), the
+    /// implicit "esdirk34", "tr_bdf2", "bdf", or "verlet" (velocity Verlet, `chain::verlet`).
     #[serde(default)]
     pub method: Option<String>,
+    /// Fraction of the Verlet method's stability limit, in (0, 1) (default 0.5; only with
+    /// method = "verlet", which ignores `rtol`).
+    #[serde(default)]
+    pub verlet_fraction: Option<f64>,
     /// Linear algebra of the implicit method: "sparse" (default) or "dense".
     #[serde(default)]
     pub linear_algebra: Option<String>,
@@ -837,9 +841,36 @@ impl Scenario {
         let method = ChainMethod::from_names(mname, lname).ok_or_else(|| ScenarioError::Parse {
             path: self.path.clone(),
             message: format!(
-                "chain.method = `{mname}`, chain.linear_algebra = `{lname}`: expected method \"esdirk34\", \"tr_bdf2\", \"bdf\" or \"tsit45\" and linear_algebra \"sparse\" or \"dense\""
+                "chain.method = `{mname}`, chain.linear_algebra = `{lname}`: expected method \"esdirk34\", \"tr_bdf2\", \"bdf\", \"tsit45\" or \"verlet\" and linear_algebra \"sparse\" or \"dense\""
             ),
         })?;
+        let method = match (method, c.verlet_fraction) {
+            (_, None) => method,
+            (ChainMethod::Verlet { .. }, Some(f)) => {
+                if !(f > 0.0 && f < 1.0) {
+                    return Err(ve(ParamError::new(
+                        "chain.verlet_fraction",
+                        f,
+                        "must be in (0, 1) (fraction of the stability limit h omega = 2)",
+                    )));
+                }
+                ChainMethod::Verlet { fraction: f }
+            }
+            (_, Some(f)) => {
+                return Err(ve(ParamError::new(
+                    "chain.verlet_fraction",
+                    f,
+                    "applies only to method = \"verlet\"",
+                )))
+            }
+        };
+        if matches!(method, ChainMethod::Verlet { .. }) && params.damping > 0.0 {
+            return Err(ve(ParamError::new(
+                "chain.damping_N_s",
+                params.damping,
+                "must be 0 with method = \"verlet\" (damped links: use an implicit method)",
+            )));
+        }
         for (k, v) in [
             ("chain.d_theta_deg", c.d_theta_deg),
             ("chain.d_beta_deg", c.d_beta_deg),

@@ -135,7 +135,25 @@ pub struct StepView<'s> {
     interp: &'s dyn Fn(f64) -> Result<Vec<f64>, SolverError>,
 }
 
-impl StepView<'_> {
+impl<'s> StepView<'s> {
+    /// A view of the step `[t_prev, t]` ending in state `y`, for integrators outside this module that
+    /// drive the same observers; `interp` gives the dense output inside the step.
+    pub fn new(
+        t_prev: f64,
+        t: f64,
+        y: &'s [f64],
+        root: Option<usize>,
+        interp: &'s dyn Fn(f64) -> Result<Vec<f64>, SolverError>,
+    ) -> Self {
+        Self {
+            t_prev,
+            t,
+            y,
+            root,
+            interp,
+        }
+    }
+
     /// Dense output at `tq` in `[t_prev, t]`.
     pub fn interpolate(&self, tq: f64) -> Result<Vec<f64>, SolverError> {
         (self.interp)(tq)

@@ -77,6 +77,27 @@ fn val_input_bad_chain_scenarios_name_the_key() {
             "monte_carlo.d_theta_spread_deg",
         ),
         (
+            "verlet_fraction_at_the_stability_limit",
+            good.replace(
+                "method = \"tsit45\"",
+                "method = \"verlet\"\nverlet_fraction = 1.0",
+            ),
+            "chain.verlet_fraction",
+        ),
+        (
+            "verlet_fraction_without_verlet",
+            good.replace("[chain]", "[chain]\nverlet_fraction = 0.25"),
+            "chain.verlet_fraction",
+        ),
+        (
+            "verlet_with_damped_links",
+            good.replace(
+                "method = \"tsit45\"",
+                "method = \"verlet\"\ndamping_N_s = 5.0",
+            ),
+            "chain.damping_N_s",
+        ),
+        (
             "bad_bound",
             good.replace("bound = \"at_most\"", "bound = \"below\""),
             "bound",

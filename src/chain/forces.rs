@@ -19,6 +19,11 @@ pub trait Brake {
     fn force(&self, t: f64, l: f64, v: f64) -> f64;
     /// (dF/dl, dF/dV_l) in N/m and N s/m.
     fn gradient(&self, t: f64, l: f64, v: f64) -> (f64, f64);
+    /// Times (s) at which F is not smooth in t (e.g. the switches of the nominal program it follows):
+    /// a fixed-step integrator lands on them to keep its order. None by default.
+    fn breakpoints(&self) -> Vec<f64> {
+        Vec::new()
+    }
 }
 
 /// A constant brake force (N), for tests and studies.
@@ -165,6 +170,26 @@ impl ChainModel<'_> {
 
     /// Right-hand side of eqs. (28)-(30) with the mechanism (29), state layout of [`super`].
     pub fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let (t0, t0e) = self.point_rates(t, y, dy);
+        let il = idx_l(self.chain.n());
+        match self.mechanism {
+            Mechanism::Locked => dy[il..il + 4].fill(0.0),
+            Mechanism::Release(brake) => {
+                let (l, v) = (y[il], y[il + 1]);
+                let f = brake.force(t, l, v);
+                dy[il] = v;
+                dy[il + 1] = (t0 - f) / self.params.m_i;
+                dy[il + 2] = f * v;
+                dy[il + 3] = t0e * t0e / (2.0 * self.params.stiffness) * v;
+            }
+        }
+    }
+
+    /// The points' part of [`Self::rhs`]: fills the position and velocity rates of every point in `dy`
+    /// (velocities, m/s, and accelerations, m/s^2, from gravity and the links, eqs. 28 and 30) and
+    /// returns the (total, elastic) tension of the first link, N, which drives the mechanism (29). The
+    /// mechanism's four components of `dy` are left untouched.
+    pub fn point_rates(&self, t: f64, y: &[f64], dy: &mut [f64]) -> (f64, f64) {
         let n = self.chain.n();
         let mu = self.params.mu;
         let (rr, _) = self.reference.at(t);
@@ -203,17 +228,7 @@ impl ChainModel<'_> {
                 }
             }
         }
-        match self.mechanism {
-            Mechanism::Locked => dy[il..il + 4].fill(0.0),
-            Mechanism::Release(brake) => {
-                let (l, v) = (y[il], y[il + 1]);
-                let f = brake.force(t, l, v);
-                dy[il] = v;
-                dy[il + 1] = (t0 - f) / self.params.m_i;
-                dy[il + 2] = f * v;
-                dy[il + 3] = t0e * t0e / (2.0 * self.params.stiffness) * v;
-            }
-        }
+        (t0, t0e)
     }
 
     /// Jacobian-vector product J(t, y) u of [`Self::rhs`], analytic. Slack links contribute nothing (a

@@ -19,6 +19,7 @@ pub mod forces;
 pub mod insertion;
 pub mod output;
 pub mod simulate;
+pub mod verlet;
 
 use crate::params::ParamError;
 

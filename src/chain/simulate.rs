@@ -14,7 +14,13 @@
 
 use super::forces::{Brake, ChainModel, ConstantBrake, Mechanism, Reference};
 use super::insertion::{insert, InsertionRecord, VelocityRule};
+use super::verlet::{integrate_verlet, VerletSettings};
 use super::{idx_l, tolerances, Chain, ChainParams};
+
+/// Largest step of the Verlet method in a chain simulation, s: the slow dynamics (orbital rate
+/// 1e-3 rad/s) are resolved to (h Omega)^2 ~ 1e-6 even at this step; the chain's stiffness bounds the
+/// step far below it in practice.
+pub const VERLET_H_MAX: f64 = 1.0;
 use crate::control::program::NominalProgram;
 use crate::params::{Orbit, ParamError, SystemParams};
 use crate::solver::{
@@ -50,6 +56,13 @@ impl Brake for Feedback<'_, '_> {
     }
     fn gradient(&self, _t: f64, _l: f64, _v: f64) -> (f64, f64) {
         (self.p_l, self.p_v)
+    }
+    /// The program's mode switches (where F_n may jump, e.g. the relay law 27) and its end (where the
+    /// program's rate is replaced by 0).
+    fn breakpoints(&self) -> Vec<f64> {
+        let mut b: Vec<f64> = self.program.switches.iter().map(|s| s.t).collect();
+        b.push(self.program.t_end());
+        b
     }
 }
 
@@ -116,16 +129,25 @@ pub struct ChainSpec {
 }
 
 /// How the chain is integrated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ChainMethod {
     /// A stiff implicit method with the Jacobian from [`ChainModel::jvp`], dense or sparse.
     Implicit(ImplicitMethod, LinearAlgebra),
     /// The explicit Tsitouras 5(4) pair, for comparison: its step is bounded by the highest axial
     /// frequency of the chain (the short first link after an insertion), not by accuracy.
     Explicit,
+    /// Velocity Verlet with the brake treated implicitly ([`super::verlet`]), at `fraction` of its
+    /// stability limit (in (0, 1)); no error estimate, second order. Undamped links only.
+    Verlet {
+        /// Fraction of the stability limit h omega_max = 2.
+        fraction: f64,
+    },
 }
 
 impl ChainMethod {
+    /// The Verlet method's default fraction of its stability limit (validation/CHAIN.md, work-precision).
+    pub const VERLET_FRACTION: f64 = 0.5;
+
     /// The default, chosen on the work-precision comparison in `validation/CHAIN.md`: the explicit Tsit45.
     /// On the paper's cases (1-3 km segments) the undamped axial modes are excited at amplitudes far above
     /// any useful tolerance, so the implicit methods must resolve them too; Tsit45's step, bounded by its
@@ -134,7 +156,8 @@ impl ChainMethod {
     /// stiffer tethers, damped links).
     pub const DEFAULT: ChainMethod = ChainMethod::Explicit;
 
-    /// Parse the scenario's names: "esdirk34", "tr_bdf2", "bdf", "tsit45" with "sparse" or "dense".
+    /// Parse the scenario's names: "esdirk34", "tr_bdf2", "bdf", "tsit45", "verlet" (at
+    /// [`Self::VERLET_FRACTION`]) with "sparse" or "dense" (used by the implicit methods only).
     pub fn from_names(method: &str, linear: &str) -> Option<ChainMethod> {
         let la = match linear {
             "sparse" => LinearAlgebra::Sparse,
@@ -146,8 +169,19 @@ impl ChainMethod {
             "tr_bdf2" => ChainMethod::Implicit(ImplicitMethod::TrBdf2, la),
             "bdf" => ChainMethod::Implicit(ImplicitMethod::Bdf, la),
             "tsit45" => ChainMethod::Explicit,
+            "verlet" => ChainMethod::Verlet {
+                fraction: Self::VERLET_FRACTION,
+            },
             _ => return None,
         })
+    }
+
+    /// The method without its setting: [`Self::label`], except "Verlet" for every fraction.
+    pub fn family(&self) -> String {
+        match self {
+            ChainMethod::Verlet { .. } => "Verlet".to_string(),
+            m => m.label(),
+        }
     }
 
     /// A short label, e.g. "ESDIRK34 (sparse)".
@@ -166,6 +200,7 @@ impl ChainMethod {
                 format!("{m} ({la})")
             }
             ChainMethod::Explicit => "Tsit45 (explicit)".to_string(),
+            ChainMethod::Verlet { fraction } => format!("Verlet ({fraction} of stability)"),
         }
     }
 }
@@ -397,6 +432,8 @@ pub fn simulate(
         steps: 0,
     };
     let free = ConstantBrake(spec.f_min);
+    let mut breakpoints = feedback.breakpoints();
+    breakpoints.sort_by(f64::total_cmp);
     let f_lo = spec.f_min;
     let e_scale = 1e9;
     while t < spec.t_end {
@@ -497,6 +534,19 @@ pub fn simulate(
                 &y,
                 (t, spec.t_end),
                 &settings,
+                &mut observer,
+            ),
+            ChainMethod::Verlet { fraction } => integrate_verlet(
+                &model,
+                Events { roots, count: 3 },
+                &y,
+                (t, spec.t_end),
+                &VerletSettings {
+                    fraction,
+                    h_max: VERLET_H_MAX,
+                    max_steps: settings.max_steps,
+                    breakpoints: breakpoints.clone(),
+                },
                 &mut observer,
             ),
         }

@@ -294,7 +294,11 @@ pub fn monte_carlo_command(
     Ok(md)
 }
 
-/// The methods of the work-precision comparison.
+/// The fractions of the stability limit at which the Verlet method enters the work-precision comparison.
+pub const VERLET_FRACTIONS: [f64; 4] = [0.5, 0.25, 0.125, 0.0625];
+
+/// The error-controlled methods of the work-precision comparison (each at every tolerance; the Verlet
+/// method enters at [`VERLET_FRACTIONS`]).
 pub fn all_methods() -> Vec<ChainMethod> {
     use crate::solver::{ImplicitMethod, LinearAlgebra};
     vec![
@@ -328,12 +332,18 @@ pub fn work_precision_command(
         cs.spec = spec;
         cs.separation = sep;
     }
-    let methods = all_methods();
-    let bar = progress_bar(1 + methods.len() * rtols.len(), "work-precision");
+    let mut runs: Vec<(ChainMethod, f64)> = all_methods()
+        .into_iter()
+        .flat_map(|m| rtols.iter().map(move |&r| (m, r)))
+        .collect();
+    runs.extend(
+        VERLET_FRACTIONS
+            .iter()
+            .map(|&fraction| (ChainMethod::Verlet { fraction }, f64::NAN)),
+    );
+    let bar = progress_bar(1 + runs.len(), "work-precision");
     let (reference, points) =
-        work_precision(&cs, &methods, rtols, (REFERENCE, reference_rtol), &|| {
-            bar.inc(1)
-        })?;
+        work_precision(&cs, &runs, (REFERENCE, reference_rtol), &|| bar.inc(1))?;
     bar.finish_and_clear();
     let tag = format!("{}_{}m", sc.name, cs.spec.segment);
     write(
@@ -355,7 +365,7 @@ pub fn work_precision_command(
         "Work-precision on `{}` with {} m segments (figure `{}`; data `{tag}_work_precision.csv`). Reference: {} at \
          rtol {reference_rtol:e} ({:.1} s, max abs(l - L) = {} m). Error: the largest distance of the end point from the \
          reference's over the output times. Times are single runs on one core and vary by some 10 % between runs.\n\n\
-         | method | rtol | time (s) | steps | error (m) | max abs(l - L) (m) |\n|---|---|---|---|---|---|\n",
+         | method | rtol or Verlet fraction | time (s) | steps | error (m) | max abs(l - L) (m) |\n|---|---|---|---|---|---|\n",
         sc.name,
         cs.spec.segment,
         fig.display(),
@@ -366,9 +376,13 @@ pub fn work_precision_command(
     for p in &points {
         let _ = writeln!(
             md,
-            "| {} | {:e} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} |",
             p.method,
-            p.rtol,
+            if p.rtol.is_nan() {
+                format!("fraction {}", p.fraction)
+            } else {
+                format!("{:e}", p.rtol)
+            },
             if p.wall_s.is_finite() {
                 format!("{:.2}", p.wall_s)
             } else {

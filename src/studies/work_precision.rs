@@ -1,5 +1,6 @@
 //! Work-precision of the chain integration methods: computing time against the error of the run, for
-//! each method at several relative tolerances, against a reference run at a tighter tolerance.
+//! each method at several relative tolerances (the Verlet method, which has no error estimate, at several
+//! fractions of its stability limit), against a reference run at a tighter tolerance.
 //!
 //! The error of a run is the largest distance, over the common output times, between its end body
 //! (relative to body 1, orbital axes) and the reference's: the quantity of Figs. 5a, 5b. Runs are made one
@@ -12,10 +13,12 @@ use crate::scenario::ChainScenario;
 /// One point of the work-precision diagram.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct WorkPoint {
-    /// The method's label.
+    /// The method's family (one series of the diagram), e.g. "ESDIRK34 (sparse)" or "Verlet".
     pub method: String,
-    /// Relative tolerance.
+    /// Relative tolerance (NaN for the Verlet method, which has none).
     pub rtol: f64,
+    /// Fraction of the stability limit of the Verlet method (NaN for the others).
+    pub fraction: f64,
     /// Wall-clock time, s.
     pub wall_s: f64,
     /// Accepted steps.
@@ -45,56 +48,64 @@ pub fn track_difference(a: &[(f64, [f64; 3])], b: &[(f64, [f64; 3])]) -> f64 {
     worst
 }
 
-/// Run the reference (`reference` method at `reference_rtol`) and every method at every tolerance, in
-/// turn; `done()` after each run. A failed run is kept as a point with infinite error and its reason.
+/// Run the reference (`reference` method at `reference_rtol`) and every `(method, rtol)` of `runs`, in
+/// turn (the rtol is ignored by the Verlet method); `done()` after each run. A failed run is kept as a
+/// point with infinite error and its reason.
 pub fn work_precision(
     base: &ChainScenario,
-    methods: &[ChainMethod],
-    rtols: &[f64],
+    runs: &[(ChainMethod, f64)],
     reference: (ChainMethod, f64),
     done: &dyn Fn(),
 ) -> Result<(Outcome, Vec<WorkPoint>), StudyError> {
     let r = run_case(base, &Variant::Method(reference.0, reference.1), true)?;
     done();
     let mut points = Vec::new();
-    for &m in methods {
-        for &rtol in rtols {
-            let p = match run_case(base, &Variant::Method(m, rtol), true) {
-                Ok(o) => WorkPoint {
-                    method: m.label(),
-                    rtol,
-                    wall_s: o.wall_s,
-                    steps: o.steps,
-                    error_m: track_difference(&o.track, &r.track),
-                    max_length_error_m: o.errors.max_length_error_m,
-                    failure: None,
-                },
-                Err(StudyError::Run { message, .. }) => WorkPoint {
-                    method: m.label(),
-                    rtol,
-                    wall_s: f64::NAN,
-                    steps: 0,
-                    error_m: f64::INFINITY,
-                    max_length_error_m: f64::NAN,
-                    failure: Some(message),
-                },
-                Err(e) => return Err(e),
-            };
-            done();
-            points.push(p);
-        }
+    for &(m, rtol) in runs {
+        let (rtol, fraction) = match m {
+            ChainMethod::Verlet { fraction } => (f64::NAN, fraction),
+            _ => (rtol, f64::NAN),
+        };
+        let run_rtol = if rtol.is_nan() { base.spec.rtol } else { rtol };
+        let p = match run_case(base, &Variant::Method(m, run_rtol), true) {
+            Ok(o) => WorkPoint {
+                method: m.family(),
+                rtol,
+                fraction,
+                wall_s: o.wall_s,
+                steps: o.steps,
+                error_m: track_difference(&o.track, &r.track),
+                max_length_error_m: o.errors.max_length_error_m,
+                failure: None,
+            },
+            Err(StudyError::Run { message, .. }) => WorkPoint {
+                method: m.family(),
+                rtol,
+                fraction,
+                wall_s: f64::NAN,
+                steps: 0,
+                error_m: f64::INFINITY,
+                max_length_error_m: f64::NAN,
+                failure: Some(message),
+            },
+            Err(e) => return Err(e),
+        };
+        done();
+        points.push(p);
     }
     Ok((r, points))
 }
 
 /// CSV of the work-precision points.
 pub fn work_precision_csv(points: &[WorkPoint]) -> String {
-    let mut s = String::from("method,rtol,wall_s,steps,error_m,max_length_error_m,failure\n");
+    let mut s = String::from(
+        "method,rtol,verlet_fraction,wall_s,steps,error_m,max_length_error_m,failure\n",
+    );
     for p in points {
         s.push_str(&format!(
-            "{},{:e},{:.4},{},{:.6e},{:.6e},{}\n",
+            "{},{:e},{},{:.4},{},{:.6e},{:.6e},{}\n",
             p.method,
             p.rtol,
+            p.fraction,
             p.wall_s,
             p.steps,
             p.error_m,
