@@ -1,11 +1,13 @@
 //! The studies (issue 6 targets): the full convergence study of the law (24) paper case (segments 3, 2,
 //! 1, 0.5, 0.25 km, ideal and -20 deg, in parallel on this machine's cores), and Monte Carlo runs with 3 km
 //! segments (the target is 1000 runs in 2 minutes; 50 runs are timed here and the cost is linear in the
-//! number of runs, each run being independent).
+//! number of runs, each run being independent). Each with the default method (Tsit45) and with the Verlet
+//! method at fraction 0.25 (`--method verlet --verlet-fraction 0.25` of the commands; validation/CHAIN.md).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::path::Path;
+use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::scenario::{ChainScenario, Scenario};
 use tether_deploy::studies::convergence::convergence;
 use tether_deploy::studies::monte_carlo::monte_carlo;
@@ -18,26 +20,38 @@ fn law24() -> ChainScenario {
 }
 
 fn bench_convergence(c: &mut Criterion) {
-    let base = law24();
     let mut g = c.benchmark_group("studies");
     g.sample_size(10);
-    g.bench_function("convergence_law24_minus20deg_5_segment_lengths", |b| {
-        b.iter(|| {
-            black_box(
-                convergence(&base, &[3000.0, 2000.0, 1000.0, 500.0, 250.0], &|| {})
-                    .unwrap()
-                    .fits
-                    .len(),
-            )
-        })
-    });
-    let mut mc = base
-        .monte_carlo
-        .expect("the scenario has a [monte_carlo] section");
-    mc.runs = 50;
-    g.bench_function("monte_carlo_law24_3km_50_runs", |b| {
-        b.iter(|| black_box(monte_carlo(&base, &mc, &|| {}).unwrap().outcomes.len()))
-    });
+    for (label, method) in [
+        ("tsit45", None),
+        ("verlet_0.25", Some(ChainMethod::Verlet { fraction: 0.25 })),
+    ] {
+        let mut base = law24();
+        if let Some(m) = method {
+            base.spec.method = m;
+        }
+        g.bench_function(
+            format!("convergence_law24_minus20deg_5_segment_lengths_{label}"),
+            |b| {
+                b.iter(|| {
+                    black_box(
+                        convergence(&base, &[3000.0, 2000.0, 1000.0, 500.0, 250.0], &|| {})
+                            .unwrap()
+                            .fits
+                            .len(),
+                    )
+                })
+            },
+        );
+        let mut mc = base
+            .monte_carlo
+            .clone()
+            .expect("the scenario has a [monte_carlo] section");
+        mc.runs = 50;
+        g.bench_function(format!("monte_carlo_law24_3km_50_runs_{label}"), |b| {
+            b.iter(|| black_box(monte_carlo(&base, &mc, &|| {}).unwrap().outcomes.len()))
+        });
+    }
     g.finish();
 }
 

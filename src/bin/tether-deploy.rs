@@ -87,6 +87,8 @@ enum Command {
         /// Segment lengths, km (the three finest must form a geometric sequence).
         #[arg(long, value_delimiter = ',', default_value = "3,2,1,0.5,0.25")]
         segments_km: Vec<f64>,
+        #[command(flatten)]
+        method: MethodArgs,
         /// Output folder (default: out/<scenario name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -108,6 +110,8 @@ enum Command {
         /// Number of values.
         #[arg(long, default_value_t = 9)]
         n: usize,
+        #[command(flatten)]
+        method: MethodArgs,
         /// Output folder (default: out/sweep).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -123,6 +127,8 @@ enum Command {
         /// Seed (default: the scenario's).
         #[arg(long)]
         seed: Option<u64>,
+        #[command(flatten)]
+        method: MethodArgs,
         /// Output folder (default: out/<scenario name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -212,11 +218,14 @@ fn main() -> ExitCode {
         Command::Converge {
             scenario,
             segments_km,
+            method,
             out,
-        } => out_dir(&scenario, out).and_then(|dir| {
-            let segs: Vec<f64> = segments_km.iter().map(|s| s * 1e3).collect();
-            tether_deploy::studies::commands::converge_command(&scenario, &segs, &dir, &dir)
-                .map(|(md, _)| println!("{md}"))
+        } => method.resolve().and_then(|m| {
+            out_dir(&scenario, out).and_then(|dir| {
+                let segs: Vec<f64> = segments_km.iter().map(|s| s * 1e3).collect();
+                tether_deploy::studies::commands::converge_command(&scenario, &segs, m, &dir, &dir)
+                    .map(|(md, _)| println!("{md}"))
+            })
         }),
         Command::Sweep {
             scenarios,
@@ -224,22 +233,30 @@ fn main() -> ExitCode {
             from,
             to,
             n,
+            method,
             out,
-        } => {
+        } => method.resolve().and_then(|m| {
             let dir = out.unwrap_or_else(|| PathBuf::from("out").join("sweep"));
             let values = tether_deploy::studies::sweep::linspace(from, to, n);
             let fig = dir.join(format!("sweep_{}.png", param.column()));
-            tether_deploy::studies::commands::sweep_command(&scenarios, param, &values, &dir, &fig)
-                .map(|(md, _)| println!("{md}"))
-        }
+            tether_deploy::studies::commands::sweep_command(
+                &scenarios, param, &values, m, &dir, &fig,
+            )
+            .map(|(md, _)| println!("{md}"))
+        }),
         Command::MonteCarlo {
             scenario,
             runs,
             seed,
+            method,
             out,
-        } => out_dir(&scenario, out).and_then(|dir| {
-            tether_deploy::studies::commands::monte_carlo_command(&scenario, runs, seed, &dir, &dir)
+        } => method.resolve().and_then(|m| {
+            out_dir(&scenario, out).and_then(|dir| {
+                tether_deploy::studies::commands::monte_carlo_command(
+                    &scenario, runs, seed, m, &dir, &dir,
+                )
                 .map(|md| println!("{md}"))
+            })
         }),
         Command::WorkPrecision {
             scenario,
@@ -285,6 +302,43 @@ fn main() -> ExitCode {
 type AnyError = Box<dyn std::error::Error>;
 
 /// The output folder: the one given, or out/<scenario name>.
+/// The studies' override of the scenario's integration method.
+#[derive(clap::Args)]
+struct MethodArgs {
+    /// Integration method for every run, replacing the scenario's: tsit45, esdirk34, tr_bdf2, bdf
+    /// (sparse Jacobian) or verlet (the fast fixed-structure method; validation/CHAIN.md).
+    #[arg(long)]
+    method: Option<String>,
+    /// Fraction of the Verlet method's stability limit, in (0, 1) (with --method verlet; default 0.5).
+    #[arg(long)]
+    verlet_fraction: Option<f64>,
+}
+
+impl MethodArgs {
+    fn resolve(&self) -> Result<Option<tether_deploy::chain::simulate::ChainMethod>, AnyError> {
+        use tether_deploy::chain::simulate::ChainMethod;
+        let Some(name) = &self.method else {
+            return match self.verlet_fraction {
+                None => Ok(None),
+                Some(_) => Err("--verlet-fraction needs --method verlet".into()),
+            };
+        };
+        let m = ChainMethod::from_names(name, "sparse").ok_or_else(|| {
+            format!("--method {name}: expected tsit45, esdirk34, tr_bdf2, bdf or verlet")
+        })?;
+        Ok(Some(match (m, self.verlet_fraction) {
+            (ChainMethod::Verlet { .. }, Some(f)) if f > 0.0 && f < 1.0 => {
+                ChainMethod::Verlet { fraction: f }
+            }
+            (ChainMethod::Verlet { .. }, Some(f)) => {
+                return Err(format!("--verlet-fraction {f}: must be in (0, 1)").into())
+            }
+            (_, Some(_)) => return Err("--verlet-fraction needs --method verlet".into()),
+            (m, None) => m,
+        }))
+    }
+}
+
 fn out_dir(scenario: &Path, out: Option<PathBuf>) -> Result<PathBuf, AnyError> {
     Ok(match out {
         Some(d) => d,
@@ -681,7 +735,7 @@ fn studies_section(
     let mut convs = Vec::new();
     for c in &chain_cases {
         eprintln!("reproduce: convergence of {}", c.display());
-        let (text, res) = converge_command(c, &segs, &data, &fdir)?;
+        let (text, res) = converge_command(c, &segs, None, &data, &fdir)?;
         md.push_str(&text);
         convs.push(res);
     }
@@ -706,7 +760,8 @@ fn studies_section(
     ] {
         eprintln!("reproduce: sweep of {}", param.column());
         let fig = fdir.join(format!("sweep_{}.png", param.column()));
-        let (text, cases) = sweep_command(&chain_cases, param, &linspace(lo, hi, n), &data, &fig)?;
+        let (text, cases) =
+            sweep_command(&chain_cases, param, &linspace(lo, hi, n), None, &data, &fig)?;
         md.push_str(&text);
         md.push('\n');
         sweeps.push((param, cases));
@@ -715,7 +770,14 @@ fn studies_section(
     md.push_str("### Monte Carlo of the separation errors\n\n");
     for c in &chain_cases {
         eprintln!("reproduce: Monte Carlo of {}", c.display());
-        md.push_str(&monte_carlo_command(c, Some(mc_runs), None, &data, &fdir)?);
+        md.push_str(&monte_carlo_command(
+            c,
+            Some(mc_runs),
+            None,
+            None,
+            &data,
+            &fdir,
+        )?);
         md.push('\n');
     }
     Ok(md)

@@ -18,7 +18,11 @@ use std::path::{Path, PathBuf};
 type AnyError = Box<dyn std::error::Error>;
 
 /// Load a chain scenario, or say why not.
-pub fn load_chain(path: &Path) -> Result<(Scenario, ChainScenario), AnyError> {
+/// With `method`, the scenario's integration method is replaced by it (the studies' `--method`).
+pub fn load_chain(
+    path: &Path,
+    method: Option<ChainMethod>,
+) -> Result<(Scenario, ChainScenario), AnyError> {
     let sc = Scenario::load(path)?;
     if sc.file.kind != ScenarioKind::Chain {
         return Err(format!(
@@ -28,7 +32,18 @@ pub fn load_chain(path: &Path) -> Result<(Scenario, ChainScenario), AnyError> {
         )
         .into());
     }
-    let cs = sc.chain()?;
+    let mut cs = sc.chain()?;
+    if let Some(m) = method {
+        if matches!(m, ChainMethod::Verlet { .. }) && cs.spec.params.damping > 0.0 {
+            return Err(format!(
+                "{}: method Verlet needs undamped links (chain.damping_N_s = {})",
+                path.display(),
+                cs.spec.params.damping
+            )
+            .into());
+        }
+        cs.spec.method = m;
+    }
     Ok((sc, cs))
 }
 
@@ -56,10 +71,11 @@ fn num(v: f64) -> String {
 pub fn converge_command(
     path: &Path,
     segments_m: &[f64],
+    method: Option<ChainMethod>,
     data_dir: &Path,
     fig_dir: &Path,
 ) -> Result<(String, Vec<(String, Convergence)>), AnyError> {
-    let (sc, cs) = load_chain(path)?;
+    let (sc, cs) = load_chain(path, method)?;
     let mut cases = vec![(
         format!(
             "separation error {:.0} deg",
@@ -79,6 +95,8 @@ pub fn converge_command(
         .map(|(_, d_theta)| {
             let mut base = sc.chain()?;
             base.separation.d_theta = *d_theta;
+            // the method as loaded (it may have been replaced by `method`)
+            base.spec.method = cs.spec.method;
             Ok(base)
         })
         .collect::<Result<Vec<_>, crate::scenario::ScenarioError>>()?;
@@ -164,6 +182,7 @@ pub fn sweep_command(
     paths: &[PathBuf],
     param: SweepParam,
     values: &[f64],
+    method: Option<ChainMethod>,
     data_dir: &Path,
     fig_path: &Path,
 ) -> Result<(String, Vec<SweepCase>), AnyError> {
@@ -171,7 +190,7 @@ pub fn sweep_command(
     let mut cases = Vec::new();
     let mut md = String::new();
     for path in paths {
-        let (sc, mut cs) = load_chain(path)?;
+        let (sc, mut cs) = load_chain(path, method)?;
         if param != SweepParam::InPlane {
             // the other sweeps are made about the ideal in-plane direction: the paper's claims on m_i and
             // V0 are about the nominal deployment, and the out-of-plane error is studied alone
@@ -223,10 +242,11 @@ pub fn monte_carlo_command(
     path: &Path,
     runs: Option<usize>,
     seed: Option<u64>,
+    method: Option<ChainMethod>,
     data_dir: &Path,
     fig_dir: &Path,
 ) -> Result<String, AnyError> {
-    let (sc, cs) = load_chain(path)?;
+    let (sc, cs) = load_chain(path, method)?;
     let mut spec: MonteCarloSpec = cs.monte_carlo.ok_or_else(|| {
         format!(
             "{}: no [monte_carlo] section (runs, seed, distribution, V0_spread_m_per_s, d_theta_spread_deg, d_beta_spread_deg)",
@@ -326,7 +346,7 @@ pub fn work_precision_command(
     data_dir: &Path,
     fig_dir: &Path,
 ) -> Result<(String, Vec<WorkPoint>), AnyError> {
-    let (sc, mut cs) = load_chain(path)?;
+    let (sc, mut cs) = load_chain(path, None)?;
     if let Some(seg) = segment_m {
         let (spec, sep) = Variant::Segment(seg).apply(&cs)?;
         cs.spec = spec;
