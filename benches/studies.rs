@@ -45,7 +45,6 @@ fn bench_convergence(c: &mut Criterion) {
         );
         let mut mc = base
             .monte_carlo
-            .clone()
             .expect("the scenario has a [monte_carlo] section");
         mc.runs = 50;
         g.bench_function(format!("monte_carlo_law24_3km_50_runs_{label}"), |b| {
