@@ -383,7 +383,8 @@ where
     }
 }
 
-fn check_span_and_state(t0: f64, t_end: f64, y0: &[f64]) -> Result<(), SolverError> {
+/// Check an integration span (finite, t_end after t0) and a finite initial state.
+pub(crate) fn check_span_and_state(t0: f64, t_end: f64, y0: &[f64]) -> Result<(), SolverError> {
     if !(t_end.is_finite() && t0.is_finite() && t_end > t0) {
         return Err(SolverError::Setting {
             field: "t_end",

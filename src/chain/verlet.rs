@@ -312,13 +312,6 @@ where
             allowed: "must be 0 for the Verlet method (damped links: use an implicit method)",
         });
     }
-    if !(t_end.is_finite() && t0.is_finite() && t_end > t0) {
-        return Err(SolverError::Setting {
-            field: "t_end",
-            value: t_end,
-            allowed: "must be finite and after t0",
-        });
-    }
     let len = model.chain.state_len();
     if y0.len() != len {
         return Err(SolverError::Setting {
@@ -327,13 +320,7 @@ where
             allowed: "must have the chain's state length 6 n + 4",
         });
     }
-    if let Some(bad) = y0.iter().find(|v| !v.is_finite()) {
-        return Err(SolverError::Setting {
-            field: "y0",
-            value: *bad,
-            allowed: "every component must be finite",
-        });
-    }
+    crate::solver::check_span_and_state(t0, t_end, y0)?;
     let stepper = Stepper {
         model,
         il: idx_l(model.chain.n()),
