@@ -1,7 +1,8 @@
 //! The distributed model (issue 5 targets): the law (24) paper case with 1 km segments (31 points, about
 //! four orbits, default method) and the cost per simulated second of a deployed chain, started from its
 //! exact relative equilibrium, against the number of points (n = 11 to 121), with the explicit default and
-//! with ESDIRK34, BDF and TR-BDF2 (sparse Jacobian).
+//! with ESDIRK34, BDF and TR-BDF2 (sparse Jacobian, its pattern probed by diffsol), and ESDIRK34 and
+//! TR-BDF2 with the chain's known pattern (`ChainModel::jacobian_pattern`, no probing).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
@@ -11,7 +12,8 @@ use tether_deploy::chain::forces::{ChainModel, Mechanism, Reference};
 use tether_deploy::chain::{tolerances, Chain, ChainParams};
 use tether_deploy::scenario::Scenario;
 use tether_deploy::solver::{
-    integrate, integrate_implicit, Control, Events, ImplicitMethod, LinearAlgebra, Settings,
+    integrate, integrate_implicit, integrate_implicit_with_pattern, Control, Events,
+    ImplicitMethod, LinearAlgebra, Settings,
 };
 use tether_deploy::studies::{run_case, Variant};
 
@@ -74,7 +76,8 @@ fn deployed(n: usize) -> (Chain, Vec<f64>, ChainParams, Reference) {
 }
 
 /// Cost of 100 s of the deployed chain from its equilibrium against the number of points, per method:
-/// the explicit Tsit45, and ESDIRK34, BDF and TR-BDF2 with the sparse Jacobian (rtol 1e-7).
+/// the explicit Tsit45, and ESDIRK34, BDF and TR-BDF2 with the sparse Jacobian (rtol 1e-7), its
+/// pattern probed (`*_sparse`) or given (`*_sparse_pattern`, bitwise the same integration).
 fn bench_scaling(c: &mut Criterion) {
     let mut g = c.benchmark_group("chain_deployed_100s");
     g.sample_size(10);
@@ -118,6 +121,29 @@ fn bench_scaling(c: &mut Criterion) {
                     integrate_implicit(
                         |t, y, dy| model.rhs(t, y, dy),
                         |t, y, u, jv| model.jvp(t, y, u, jv),
+                        Events::none(),
+                        &y0,
+                        (0.0, 100.0),
+                        &settings,
+                        method,
+                        |_| Control::Continue,
+                    )
+                    .unwrap()
+                    .steps
+                })
+            });
+        }
+        let pattern = model.jacobian_pattern();
+        for (name, method) in [
+            ("esdirk34_sparse_pattern", ImplicitMethod::Esdirk34),
+            ("tr_bdf2_sparse_pattern", ImplicitMethod::TrBdf2),
+        ] {
+            g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
+                b.iter(|| {
+                    integrate_implicit_with_pattern(
+                        |t, y, dy| model.rhs(t, y, dy),
+                        |t, y, u, jv| model.jvp(t, y, u, jv),
+                        &pattern,
                         Events::none(),
                         &y0,
                         (0.0, 100.0),

@@ -17,6 +17,8 @@ use diffsol::{
 };
 use thiserror::Error;
 
+mod known_pattern;
+
 /// Failure of an integration, with the time and the state where it happened.
 #[derive(Debug, Clone, Error)]
 pub enum SolverError {
@@ -193,9 +195,11 @@ pub enum LinearAlgebra {
     /// Jacobian-vector product.
     Dense,
     /// Sparse matrix and sparse LU (faer): the sparsity pattern is found once per integration by
-    /// propagating NaN through the Jacobian-vector product, and J is assembled from one product per colour
-    /// of the column-intersection graph. The pattern must not change during the integration, so the
-    /// Jacobian-vector product must keep structurally possible entries even where they vanish.
+    /// propagating NaN through the Jacobian-vector product (one product per column, O(N^2) for N
+    /// components), or given by the caller ([`integrate_implicit_with_pattern`]), and J is assembled from
+    /// one product per colour of the column-intersection graph. The pattern must not change during the
+    /// integration, so the Jacobian-vector product must keep structurally possible entries even where
+    /// they vanish (and a given pattern must hold them).
     Sparse,
 }
 
@@ -302,11 +306,101 @@ pub enum ImplicitMethod {
 
 /// As [`integrate`], with an implicit method for stiff problems and the Jacobian supplied as a
 /// Jacobian-vector product `jvp(t, y, v, jv)`; diffsol forms the Jacobian from it, dense or sparse as
-/// `settings.linear` says.
+/// `settings.linear` says. With sparse linear algebra the pattern of the Jacobian is found by probing
+/// every column of `jvp` with NaN when the solver is built (O(N^2) for N components); give it with
+/// [`integrate_implicit_with_pattern`] when it is known.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_implicit<F, J, G, O>(
     rhs: F,
     jvp: J,
+    events: Events<G>,
+    y0: &[f64],
+    span: (f64, f64),
+    settings: &Settings,
+    method: ImplicitMethod,
+    observer: O,
+) -> Result<Outcome, SolverError>
+where
+    F: Fn(f64, &[f64], &mut [f64]),
+    J: Fn(f64, &[f64], &[f64], &mut [f64]),
+    G: Fn(f64, &[f64], &mut [f64]),
+    O: FnMut(&StepView<'_>) -> Control,
+{
+    implicit(rhs, jvp, None, events, y0, span, settings, method, observer)
+}
+
+/// As [`integrate_implicit`], with the sparsity pattern of the Jacobian df/dy given instead of found by
+/// probing: `pattern` lists its structural non-zeros as (row, column) = (component of f, component of
+/// y), both below `y0.len()`, in any order, duplicates allowed; the diagonal need not be listed (the
+/// Newton matrix I - h gamma J always has it).
+///
+/// With [`LinearAlgebra::Sparse`] the Jacobian is stored in this pattern and assembled from one
+/// Jacobian-vector product per colour of its column-intersection graph, exactly as diffsol does with the
+/// probed pattern (the list is put in the probe's column-major order first), so a pattern equal to the
+/// probed one gives bitwise the same integration. The pattern must hold every entry `jvp` can make
+/// non-zero during the integration: a missing entry is silently dropped or added into another entry of
+/// its row, which leaves the solution correct (the residual is exact) but slows or breaks the Newton
+/// iteration. Extra entries (structural zeros) cost storage and fill-in and change the round-off. With
+/// [`LinearAlgebra::Dense`] the pattern is checked and otherwise ignored (a dense Jacobian has every
+/// entry).
+///
+/// A row or column index not below `y0.len()` is a [`SolverError::Setting`] naming `pattern`.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_implicit_with_pattern<F, J, G, O>(
+    rhs: F,
+    jvp: J,
+    pattern: &[(usize, usize)],
+    events: Events<G>,
+    y0: &[f64],
+    span: (f64, f64),
+    settings: &Settings,
+    method: ImplicitMethod,
+    observer: O,
+) -> Result<Outcome, SolverError>
+where
+    F: Fn(f64, &[f64], &mut [f64]),
+    J: Fn(f64, &[f64], &[f64], &mut [f64]),
+    G: Fn(f64, &[f64], &mut [f64]),
+    O: FnMut(&StepView<'_>) -> Control,
+{
+    implicit(
+        rhs,
+        jvp,
+        Some(pattern),
+        events,
+        y0,
+        span,
+        settings,
+        method,
+        observer,
+    )
+}
+
+/// Check a Jacobian pattern against the state length `n` and put it in column-major order without
+/// duplicates (the order of diffsol's own probe, so that the colouring is the same).
+fn sorted_pattern(
+    pattern: &[(usize, usize)],
+    n: usize,
+) -> Result<Vec<(usize, usize)>, SolverError> {
+    if let Some(&(i, j)) = pattern.iter().find(|&&(i, j)| i >= n || j >= n) {
+        return Err(SolverError::Setting {
+            field: "pattern",
+            value: i.max(j) as f64,
+            allowed: "every (row, column) index must be below the state length",
+        });
+    }
+    let mut nz = pattern.to_vec();
+    nz.sort_unstable_by_key(|&(i, j)| (j, i));
+    nz.dedup();
+    Ok(nz)
+}
+
+/// The body of [`integrate_implicit`] and [`integrate_implicit_with_pattern`].
+#[allow(clippy::too_many_arguments)]
+fn implicit<F, J, G, O>(
+    rhs: F,
+    jvp: J,
+    pattern: Option<&[(usize, usize)]>,
     events: Events<G>,
     y0: &[f64],
     span: (f64, f64),
@@ -328,38 +422,34 @@ where
     let n = y0.len();
     let atol = settings.tol.validate(n)?;
     check_span_and_state(t0, t_end, y0)?;
+    let pattern = pattern.map(|p| sorted_pattern(p, n)).transpose()?;
     let y_init = y0.to_vec();
     let nr = nroots.max(1);
     let roots_ref = &roots;
-    // One expansion per matrix type: diffsol's builder is generic over it, but the bounds needed to write
-    // this as a generic function span several of its traits, which change between versions.
-    macro_rules! solve_with {
-        ($mat:ty, $lu:ty) => {{
-            let mut problem = OdeBuilder::<$mat>::new()
+    // diffsol's closures: parameters unused; one dummy root function when there are none
+    let rhs_c = |x: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| rhs(t, x, dy);
+    let jvp_c = |x: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| jvp(t, x, v, jv);
+    let root_c = |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
+        if nroots == 0 {
+            g[0] = 1.0;
+        } else {
+            roots_ref(t, x, g)
+        }
+    };
+    macro_rules! builder {
+        ($mat:ty) => {
+            OdeBuilder::<$mat>::new()
                 .t0(t0)
                 .h0(settings.h0)
                 .rtol(settings.tol.rtol)
                 .atol(atol)
-                .rhs_implicit(
-                    |x: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| rhs(t, x, dy),
-                    |x: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| jvp(t, x, v, jv),
-                )
-                .root(
-                    |x: &[f64], _p: &[f64], t: f64, g: &mut [f64]| {
-                        if nroots == 0 {
-                            g[0] = 1.0;
-                        } else {
-                            roots_ref(t, x, g)
-                        }
-                    },
-                    nr,
-                )
-                .init(
-                    move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init),
-                    n,
-                )
-                .build()
-                .map_err(|e| fail(t0, y0, e))?;
+        };
+    }
+    // One expansion per matrix type: diffsol's builder is generic over it, but the bounds needed to write
+    // this as a generic function span several of its traits, which change between versions.
+    macro_rules! solve_with {
+        ($problem:expr, $lu:ty) => {{
+            let mut problem = $problem.map_err(|e| fail(t0, y0, e))?;
             problem.ode_options.max_number_timesteps = settings.max_steps;
             match method {
                 ImplicitMethod::Bdf => {
@@ -377,9 +467,37 @@ where
             }
         }};
     }
-    match settings.linear {
-        LinearAlgebra::Dense => solve_with!(NalgebraMat<f64>, NalgebraLU<f64>),
-        LinearAlgebra::Sparse => solve_with!(FaerSparseMat<f64>, FaerSparseLU<f64>),
+    match (settings.linear, pattern) {
+        (LinearAlgebra::Dense, _) => solve_with!(
+            builder!(NalgebraMat<f64>)
+                .rhs_implicit(rhs_c, jvp_c)
+                .root(root_c, nr)
+                .init(
+                    move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init),
+                    n
+                )
+                .build(),
+            NalgebraLU<f64>
+        ),
+        (LinearAlgebra::Sparse, None) => solve_with!(
+            builder!(FaerSparseMat<f64>)
+                .rhs_implicit(rhs_c, jvp_c)
+                .root(root_c, nr)
+                .init(
+                    move |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y_init),
+                    n
+                )
+                .build(),
+            FaerSparseLU<f64>
+        ),
+        (LinearAlgebra::Sparse, Some(nz)) => {
+            let eqn = known_pattern::Equations::new(rhs_c, jvp_c, root_c, nr, y_init, &nz)
+                .map_err(|e| fail(t0, y0, e))?;
+            solve_with!(
+                builder!(FaerSparseMat<f64>).build_from_eqn(eqn),
+                FaerSparseLU<f64>
+            )
+        }
     }
 }
 

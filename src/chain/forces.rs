@@ -232,8 +232,9 @@ impl ChainModel<'_> {
     }
 
     /// Jacobian-vector product J(t, y) u of [`Self::rhs`], analytic. Slack links contribute nothing (a
-    /// zero stiffness, not a skipped entry: the Jacobian is formed from this product, not probed for a
-    /// pattern).
+    /// zero stiffness, not a skipped entry: the Jacobian is formed from this product, and a pattern
+    /// probed from it must hold the links that are slack at the probe; [`Self::jacobian_pattern`] lists
+    /// the same entries without probing).
     pub fn jvp(&self, t: f64, y: &[f64], u: &[f64], out: &mut [f64]) {
         let n = self.chain.n();
         let mu = self.params.mu;
@@ -262,8 +263,9 @@ impl ChainModel<'_> {
             let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
             let d = norm(dr);
             // A slack link contributes nothing, but its entries are kept (multiplied by 0) rather than
-            // skipped: the sparse Jacobian's pattern is found once per integration by propagating NaN
-            // through this product, and a link that is slack then may be taut later.
+            // skipped: the sparse Jacobian's pattern may be found once per integration by propagating
+            // NaN through this product (when it is not given by `jacobian_pattern`), and a link that is
+            // slack then may be taut later.
             let taut = if d < rest { 0.0 } else { 1.0 };
             let e = [dr[0] / d, dr[1] / d, dr[2] / d];
             let dv = sub(v3(y, iv(k + 1)), v3(y, iv(k)));
@@ -325,6 +327,73 @@ impl ChainModel<'_> {
                 out[il + 3] = (t0e * dt0e * v + t0e * t0e / 2.0 * du_v) / c;
             }
         }
+    }
+
+    /// The structural non-zeros of the Jacobian d(rhs)/dy of this model, as (row, column) indices of the
+    /// state layout of [`super`] (length 6 n + 4), for
+    /// [`crate::solver::integrate_implicit_with_pattern`], so that the sparse solver need not probe
+    /// [`Self::jvp`] column by column (O(n^2)) at every build. Exactly the entries [`Self::jvp`] can make
+    /// non-zero, read off its formulas:
+    /// - position rows of point k: its own velocity (identity, 3 entries);
+    /// - velocity rows of point k: the positions of points k-1, k, k+1 (full 3 x 3 blocks: gravity of
+    ///   point k, and the tension and direction of the links to its neighbours); with damping > 0 also
+    ///   their velocities (the strain rate);
+    /// - velocity rows of points 0 and 1 (the ends of link 0): the released length l, which sets the
+    ///   rest length of link 0; with damping > 0 and the mechanism releasing also V_l (the rest length's
+    ///   rate);
+    /// - mechanism rows, releasing only (locked, they are zero): dl/dt on V_l; dV_l/dt on r_0, r_1, l, V_l
+    ///   (the tension of link 0 and the brake), with damping > 0 also on v_0, v_1; dW_brake/dt on l and
+    ///   V_l; dW_rest/dt on r_0, r_1, l, V_l. The work integrals' columns are empty.
+    ///
+    /// It depends only on n, on the mechanism's mode and on whether damping is on, so it is a superset of
+    /// the non-zeros of J at every time and state of this model: a slack link's entries are listed
+    /// although they vanish while it is slack (the link may tighten during the integration; [`Self::jvp`]
+    /// keeps them, multiplied by 0, for the same reason, so NaN probing finds them too). A change of mode
+    /// needs the pattern of the model in the new mode (the simulation rebuilds the solver there anyway).
+    /// Block tridiagonal in the points: 30 n - 12 entries locked without damping, 57 n - 30 locked with
+    /// damping, 30 n + 7 and 57 n + 1 releasing. In row-major order, without duplicates.
+    pub fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        let n = self.chain.n();
+        let il = idx_l(n);
+        let damped = self.params.damping > 0.0;
+        let releasing = matches!(self.mechanism, Mechanism::Release(_));
+        let mut nz = Vec::with_capacity(60 * n + 40);
+        for k in 0..n {
+            nz.extend((0..3).map(|j| (ir(k) + j, iv(k) + j)));
+            let neighbours = k.saturating_sub(1)..(k + 2).min(n);
+            for a in 0..3 {
+                let row = iv(k) + a;
+                for m in neighbours.clone() {
+                    nz.extend((0..3).map(|b| (row, ir(m) + b)));
+                    if damped {
+                        nz.extend((0..3).map(|b| (row, iv(m) + b)));
+                    }
+                }
+                if k < 2 && n >= 2 {
+                    nz.push((row, il));
+                    if damped && releasing {
+                        nz.push((row, il + 1));
+                    }
+                }
+            }
+        }
+        if releasing {
+            let r01 = || (0..3).flat_map(|j| [ir(0) + j, ir(1) + j]);
+            nz.push((il, il + 1));
+            let mut cols: Vec<usize> = r01().collect();
+            if damped {
+                cols.extend((0..3).flat_map(|j| [iv(0) + j, iv(1) + j]));
+            }
+            cols.extend([il, il + 1]);
+            cols.sort_unstable();
+            nz.extend(cols.into_iter().map(|c| (il + 1, c)));
+            nz.extend([(il + 2, il), (il + 2, il + 1)]);
+            let mut cols: Vec<usize> = r01().collect();
+            cols.extend([il, il + 1]);
+            cols.sort_unstable();
+            nz.extend(cols.into_iter().map(|c| (il + 3, c)));
+        }
+        nz
     }
 
     /// Total mechanical energy (J): kinetic energy of the points and of the mechanism, elastic energy of

@@ -24,8 +24,8 @@ pub const VERLET_H_MAX: f64 = 1.0;
 use crate::control::program::NominalProgram;
 use crate::params::{Orbit, ParamError, SystemParams};
 use crate::solver::{
-    integrate, integrate_implicit, Control, Events, ImplicitMethod, LinearAlgebra, Settings,
-    SolverError, StopReason,
+    integrate, integrate_implicit_with_pattern, Control, Events, ImplicitMethod, LinearAlgebra,
+    Settings, SolverError, StopReason,
 };
 use thiserror::Error;
 
@@ -518,9 +518,11 @@ pub fn simulate(
             Control::Continue
         };
         let out = match spec.method {
-            ChainMethod::Implicit(method, linear) => integrate_implicit(
+            // the Jacobian's pattern is known (block tridiagonal): no probing at each rebuild
+            ChainMethod::Implicit(method, linear) => integrate_implicit_with_pattern(
                 |tt, yy, dy| model.rhs(tt, yy, dy),
                 |tt, yy, u, jv| model.jvp(tt, yy, u, jv),
+                &model.jacobian_pattern(),
                 Events { roots, count: 3 },
                 &y,
                 (t, spec.t_end),
