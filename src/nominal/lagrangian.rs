@@ -327,3 +327,36 @@ pub fn accelerations_lagrange(
         None
     }
 }
+
+/// The nominal model with the inertia of the braking mechanism: the generalized accelerations
+/// (L'', theta'', beta'') and the tension T (N) when the brake force `f` (N) acts on a mechanism of
+/// equivalent mass `m_i` (kg) that pays out the tether rigidly (V_l = L').
+///
+/// The mechanism's equation (29), m_i dV_l/dt = T - F, with dV_l/dt = L'' gives T = F + m_i L'': the
+/// tension the Lagrange equations (1) see is the brake force plus the mechanism's inertial force. Since
+/// the accelerations of [`accelerations_lagrange`] are affine in its generalized force, L'' = A + K T,
+/// T is solved exactly: T = (F + m_i A) / (1 - m_i K) (K < 0: the tension slows the release, so the
+/// denominator exceeds 1). This is the rigid, stiff-link limit of the chain model with its mechanism
+/// (`crate::chain`), which the nominal model with T = F (m_i = 0) is not: the difference is m_i L''.
+///
+/// `y`, `t` and `gravity` as in [`accelerations_lagrange`]; returns `None` where it does, or where
+/// `m_i` is negative or not finite.
+pub fn accelerations_with_mechanism(
+    sys: &SystemParams,
+    orbit: &Orbit,
+    y: &[f64; 6],
+    t: f64,
+    f: f64,
+    m_i: f64,
+    gravity: Gravity,
+) -> Option<(f64, [f64; 3])> {
+    if !(m_i.is_finite() && m_i >= 0.0) {
+        return None;
+    }
+    let a0 = accelerations_lagrange(sys, orbit, y, t, 0.0, gravity)?;
+    let a1 = accelerations_lagrange(sys, orbit, y, t, 1.0, gravity)?;
+    let k = a1[0] - a0[0];
+    let tension = (f + m_i * a0[0]) / (1.0 - m_i * k);
+    let q = [0, 1, 2].map(|i| a0[i] + (a1[i] - a0[i]) * tension);
+    Some((tension, q))
+}
