@@ -56,7 +56,7 @@ impl SweepParam {
 /// One case of a sweep figure: its label, the parameter values and the outcomes.
 pub type SweepCase = (String, Vec<f64>, Vec<Outcome>);
 
-/// `n` values evenly spaced over [lo, hi] (n >= 2), or [lo] for n = 1.
+/// `n` values evenly spaced over `[lo, hi]` (n >= 2), or `[lo]` for n = 1.
 pub fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     if n <= 1 {
         return vec![lo];
