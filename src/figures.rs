@@ -385,7 +385,9 @@ pub fn work_precision(
     .log_x(true)
     .log_y(true)
     .size(1100, 800)
-    .legend(LegendPos::UpperRight);
+    // lower left: fast and accurate, where no method of the study reaches (the upper right holds the
+    // implicit methods' loosest tolerances)
+    .legend(LegendPos::LowerLeft);
     for (i, m) in methods.iter().enumerate() {
         let col = PALETTE[i % PALETTE.len()];
         let pts: Vec<(f64, f64)> = points
