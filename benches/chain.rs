@@ -1,14 +1,15 @@
 //! The distributed model (issue 5 targets): the law (24) paper case with 1 km segments (31 points, about
-//! four orbits, default method) and the cost per simulated second of a deployed chain, started from its
-//! exact relative equilibrium, against the number of points (n = 11 to 121), with the explicit default and
-//! with ESDIRK34, BDF and TR-BDF2 (sparse Jacobian, its pattern probed by diffsol), and ESDIRK34 and
-//! TR-BDF2 with the chain's known pattern (`ChainModel::jacobian_pattern`, no probing).
+//! four orbits, the default method and Verlet), and the cost per simulated second of a deployed,
+//! librating chain against the number of points (n = 11 to 241) for each method.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 use std::path::Path;
 use tether_deploy::chain::equilibrium::{evenly_spaced_radii, radial_equilibrium, Orientation};
 use tether_deploy::chain::forces::{ChainModel, Mechanism, Reference};
+use tether_deploy::chain::rotating::integrate_implicit_turning;
+use tether_deploy::chain::simulate::VERLET_H_MAX;
+use tether_deploy::chain::verlet::{integrate_verlet, VerletSettings};
 use tether_deploy::chain::{tolerances, Chain, ChainParams};
 use tether_deploy::scenario::Scenario;
 use tether_deploy::solver::{
@@ -49,13 +50,13 @@ fn bench_paper_case(c: &mut Criterion) {
 }
 
 /// A fully deployed chain of n points (30 km, evenly spaced) in its exact relative equilibrium along the
-/// local vertical (`chain::equilibrium`), body 1 on top (the larger radius; the model has no preferred
-/// orientation, and the other one is an equilibrium too), the centre of mass on the 1000 km orbit; masses:
+/// local vertical (`chain::equilibrium`), body 1 on top, the centre of mass on the 1000 km orbit; masses:
 /// body 1 = 20 kg minus the 6 kg of tether, body 2 = 10 kg, n - 2 inner points of rho seg
-/// (rho = 0.2 kg/km); mechanism locked. Relative to the Kepler circle that turns with the chain (the
-/// model's reference must be in free fall), so no axial waves are launched and the state only rotates.
+/// (rho = 0.2 kg/km); mechanism locked; started turned by 5 deg from the vertical
+/// (`RadialEquilibrium::librating_state`), so that it librates and carries small axial waves: a dynamic
+/// case whose slow motion does not depend on n. Relative to the Kepler circle that turns with the chain.
 /// Returns (chain, state, parameters, reference).
-fn deployed(n: usize) -> (Chain, Vec<f64>, ChainParams, Reference) {
+fn librating(n: usize) -> (Chain, Vec<f64>, ChainParams, Reference) {
     let mu: f64 = 398600.4418e9;
     let c = 7070.0;
     let seg = 30e3 / (n - 1) as f64;
@@ -66,7 +67,7 @@ fn deployed(n: usize) -> (Chain, Vec<f64>, ChainParams, Reference) {
     let radii = evenly_spaced_radii(&masses, 6371e3 + 1000e3, 30e3, Orientation::Body1Up).unwrap();
     let eq = radial_equilibrium(mu, c, &masses, &radii).unwrap();
     let reference = eq.reference();
-    let y = eq.state(reference);
+    let y = eq.librating_state(5f64.to_radians(), reference);
     (
         eq.chain,
         y,
@@ -75,16 +76,18 @@ fn deployed(n: usize) -> (Chain, Vec<f64>, ChainParams, Reference) {
     )
 }
 
-/// Cost of 100 s of the deployed chain from its equilibrium against the number of points, per method:
-/// the explicit Tsit45, and ESDIRK34, BDF and TR-BDF2 with the sparse Jacobian (rtol 1e-7), its
-/// pattern probed (`*_sparse`) or given (`*_sparse_pattern`, bitwise the same integration).
+/// Cost of 1000 s of the librating chain against the number of points (rtol 1e-7), per method: the
+/// explicit Tsit45 and the Verlet method (fraction 0.5), bound by the chain's top frequency (~n); ESDIRK34
+/// and TR-BDF2 in axes turning with the orbit (`chain::rotating`, as `simulate` runs them), and ESDIRK34
+/// in inertial axes, both with the known Jacobian pattern; ESDIRK34 with diffsol's probed pattern.
 fn bench_scaling(c: &mut Criterion) {
-    let mut g = c.benchmark_group("chain_deployed_100s");
+    let mut g = c.benchmark_group("chain_librating_1000s");
     g.sample_size(10);
     g.warm_up_time(std::time::Duration::from_secs(1));
     g.measurement_time(std::time::Duration::from_secs(3));
-    for n in [11, 31, 61, 121] {
-        let (chain, y0, params, reference) = deployed(n);
+    let span = (0.0, 1000.0);
+    for n in [11, 31, 61, 121, 241] {
+        let (chain, y0, params, reference) = librating(n);
         let model = ChainModel {
             params: &params,
             chain: &chain,
@@ -97,14 +100,70 @@ fn bench_scaling(c: &mut Criterion) {
             max_steps: 10_000_000,
             linear: LinearAlgebra::Sparse,
         };
-        g.bench_with_input(BenchmarkId::new("tsit45", n), &n, |b, _| {
+        // the explicit methods cost ~n^2 (their step falls like 1/n): measured up to 121 points
+        if n <= 121 {
+            g.bench_with_input(BenchmarkId::new("tsit45", n), &n, |b, _| {
+                b.iter(|| {
+                    integrate(
+                        |t, y, dy| model.rhs(t, y, dy),
+                        Events::none(),
+                        &y0,
+                        span,
+                        &settings,
+                        |_| Control::Continue,
+                    )
+                    .unwrap()
+                    .steps
+                })
+            });
+            let vs = VerletSettings {
+                fraction: 0.5,
+                h_max: VERLET_H_MAX,
+                max_steps: 10_000_000,
+                breakpoints: Vec::new(),
+            };
+            g.bench_with_input(BenchmarkId::new("verlet_0.5", n), &n, |b, _| {
+                b.iter(|| {
+                    integrate_verlet(&model, Events::none(), &y0, span, &vs, |_| {
+                        Control::Continue
+                    })
+                    .unwrap()
+                    .steps
+                })
+            });
+            g.bench_with_input(
+                BenchmarkId::new("esdirk34_inertial_probed", n),
+                &n,
+                |b, _| {
+                    b.iter(|| {
+                        integrate_implicit(
+                            |t, y, dy| model.rhs(t, y, dy),
+                            |t, y, u, jv| model.jvp(t, y, u, jv),
+                            Events::none(),
+                            &y0,
+                            span,
+                            &settings,
+                            ImplicitMethod::Esdirk34,
+                            |_| Control::Continue,
+                        )
+                        .unwrap()
+                        .steps
+                    })
+                },
+            );
+        }
+        let pattern = model.jacobian_pattern();
+        g.bench_with_input(BenchmarkId::new("esdirk34_inertial", n), &n, |b, _| {
             b.iter(|| {
-                integrate(
+                integrate_implicit_with_pattern(
                     |t, y, dy| model.rhs(t, y, dy),
+                    |t, y, u, jv| model.jvp(t, y, u, jv),
+                    &pattern,
                     Events::none(),
                     &y0,
-                    (0.0, 100.0),
+                    span,
                     &settings,
+                    ImplicitMethod::Esdirk34,
                     |_| Control::Continue,
                 )
                 .unwrap()
@@ -112,41 +171,16 @@ fn bench_scaling(c: &mut Criterion) {
             })
         });
         for (name, method) in [
-            ("esdirk34_sparse", ImplicitMethod::Esdirk34),
-            ("bdf_sparse", ImplicitMethod::Bdf),
-            ("tr_bdf2_sparse", ImplicitMethod::TrBdf2),
+            ("esdirk34_turning", ImplicitMethod::Esdirk34),
+            ("tr_bdf2_turning", ImplicitMethod::TrBdf2),
         ] {
             g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
                 b.iter(|| {
-                    integrate_implicit(
-                        |t, y, dy| model.rhs(t, y, dy),
-                        |t, y, u, jv| model.jvp(t, y, u, jv),
+                    integrate_implicit_turning(
+                        &model,
                         Events::none(),
                         &y0,
-                        (0.0, 100.0),
-                        &settings,
-                        method,
-                        |_| Control::Continue,
-                    )
-                    .unwrap()
-                    .steps
-                })
-            });
-        }
-        let pattern = model.jacobian_pattern();
-        for (name, method) in [
-            ("esdirk34_sparse_pattern", ImplicitMethod::Esdirk34),
-            ("tr_bdf2_sparse_pattern", ImplicitMethod::TrBdf2),
-        ] {
-            g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
-                b.iter(|| {
-                    integrate_implicit_with_pattern(
-                        |t, y, dy| model.rhs(t, y, dy),
-                        |t, y, u, jv| model.jvp(t, y, u, jv),
-                        &pattern,
-                        Events::none(),
-                        &y0,
-                        (0.0, 100.0),
+                        span,
                         &settings,
                         method,
                         |_| Control::Continue,

@@ -308,4 +308,30 @@ impl RadialEquilibrium {
         y[idx_l(n)] = self.released_length;
         y
     }
+
+    /// A librating start (t = 0, layout of [`super`], relative to `reference`): the equilibrium chain
+    /// turned rigidly by `angle` (rad, in the orbit plane, positive counter-clockwise about +Z) about its
+    /// centre of mass, every point moving with the centre of mass plus the rotation at Omega, so that the
+    /// chain starts at rest in the frame turning with it, `angle` away from the local vertical. The links
+    /// keep their equilibrium lengths; the tidal load along the chain drops by about sin^2(angle), so the
+    /// start launches a libration (period 2 pi / (sqrt(3) Omega) for small angles) and small axial waves.
+    /// A dynamic case for the cost of a simulated second (`benches/chain.rs`); `angle` = 0 gives
+    /// [`Self::state`] up to the round-off of the absolute positions (~1e-9 m).
+    pub fn librating_state(&self, angle: f64, reference: Reference) -> Vec<f64> {
+        let n = self.n();
+        let om = self.omega;
+        let r_cm = self.centre_of_mass_radius();
+        let (s, c) = angle.sin_cos();
+        let (rr, vr) = reference.at(0.0);
+        let mut y = vec![0.0; self.chain.state_len()];
+        for (k, &r) in self.radii.iter().enumerate() {
+            let d = r - r_cm;
+            let pos = [r_cm + d * c - rr[0], d * s - rr[1], -rr[2]];
+            let vel = [-om * d * s - vr[0], om * (r_cm + d * c) - vr[1], -vr[2]];
+            y[6 * k..6 * k + 3].copy_from_slice(&pos);
+            y[6 * k + 3..6 * k + 6].copy_from_slice(&vel);
+        }
+        y[idx_l(n)] = self.released_length;
+        y
+    }
 }

@@ -19,6 +19,7 @@ pub mod equilibrium;
 pub mod forces;
 pub mod insertion;
 pub mod output;
+pub mod rotating;
 pub mod simulate;
 pub mod verlet;
 

@@ -14,6 +14,7 @@
 
 use super::forces::{Brake, ChainModel, ConstantBrake, Mechanism, Reference};
 use super::insertion::{insert, InsertionRecord, VelocityRule};
+use super::rotating::integrate_implicit_turning;
 use super::verlet::{integrate_verlet, VerletSettings};
 use super::{idx_l, tolerances, Chain, ChainParams};
 
@@ -24,8 +25,7 @@ pub const VERLET_H_MAX: f64 = 1.0;
 use crate::control::program::NominalProgram;
 use crate::params::{Orbit, ParamError, SystemParams};
 use crate::solver::{
-    integrate, integrate_implicit_with_pattern, Control, Events, ImplicitMethod, LinearAlgebra,
-    Settings, SolverError, StopReason,
+    integrate, Control, Events, ImplicitMethod, LinearAlgebra, Settings, SolverError, StopReason,
 };
 use thiserror::Error;
 
@@ -518,11 +518,10 @@ pub fn simulate(
             Control::Continue
         };
         let out = match spec.method {
-            // the Jacobian's pattern is known (block tridiagonal): no probing at each rebuild
-            ChainMethod::Implicit(method, linear) => integrate_implicit_with_pattern(
-                |tt, yy, dy| model.rhs(tt, yy, dy),
-                |tt, yy, u, jv| model.jvp(tt, yy, u, jv),
-                &model.jacobian_pattern(),
+            // in axes turning with the orbit (the Jacobian's stiff block then stays put), with the
+            // Jacobian's known pattern (block tridiagonal: no probing at each rebuild)
+            ChainMethod::Implicit(method, linear) => integrate_implicit_turning(
+                &model,
                 Events { roots, count: 3 },
                 &y,
                 (t, spec.t_end),
