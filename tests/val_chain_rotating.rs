@@ -296,3 +296,67 @@ fn val_chain_rotating_integration_agrees_with_inertial_and_explicit() {
         turning.steps, inertial.steps, explicit.steps
     );
 }
+
+#[test]
+fn val_chain_librating_state_is_the_equilibrium_turned_rigidly() {
+    // RadialEquilibrium::librating_state: angle 0 gives the equilibrium state; any angle keeps every link
+    // length and the centre of mass's position and velocity, and turns the chain about it at Omega.
+    // Tolerance 1e-8 m (and 1e-11 m/s): the positions are differences of ~7e6 m absolute coordinates,
+    // rounded to ~1e-9 m.
+    let eq = equilibrium();
+    let reference = eq.reference();
+    let n = eq.n();
+    let y_eq = eq.state(reference);
+    let y0 = eq.librating_state(0.0, reference);
+    for i in 0..6 * n {
+        let tol = if i % 6 < 3 { 1e-8 } else { 1e-11 };
+        assert!(
+            (y0[i] - y_eq[i]).abs() <= tol,
+            "{i}: {} vs {}",
+            y0[i],
+            y_eq[i]
+        );
+    }
+    let m = &eq.chain.masses;
+    let mt: f64 = m.iter().sum();
+    let cm = |y: &[f64], off: usize| -> [f64; 3] {
+        let mut c = [0.0; 3];
+        for k in 0..n {
+            for (j, cj) in c.iter_mut().enumerate() {
+                *cj += m[k] * y[6 * k + off + j] / mt;
+            }
+        }
+        c
+    };
+    let lengths = |y: &[f64]| -> Vec<f64> {
+        (0..n - 1)
+            .map(|k| {
+                (0..3)
+                    .map(|j| (y[6 * (k + 1) + j] - y[6 * k + j]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect()
+    };
+    let phi = -12f64.to_radians();
+    let y = eq.librating_state(phi, reference);
+    for (a, b) in lengths(&y).iter().zip(lengths(&y_eq)) {
+        assert!((a - b).abs() <= 1e-8, "link length {a} vs {b}");
+    }
+    let (c, c_eq) = (cm(&y, 0), cm(&y_eq, 0));
+    let (v, v_eq) = (cm(&y, 3), cm(&y_eq, 3));
+    for j in 0..3 {
+        assert!((c[j] - c_eq[j]).abs() <= 1e-8);
+        assert!((v[j] - v_eq[j]).abs() <= 1e-11);
+    }
+    // the direction from body 1 to body 2 is the equilibrium's turned by phi about Z
+    let dir = |y: &[f64]| (y[6 * (n - 1) + 1] - y[1]).atan2(y[6 * (n - 1)] - y[0]);
+    let turned = dir(&y) - dir(&y_eq);
+    assert!((turned - phi).abs() <= 1e-12, "{turned} vs {phi}");
+    // relative velocities are Omega e_z x relative positions (rigid rotation at Omega)
+    for k in 0..n {
+        let (dx, dy) = (y[6 * k] - c[0], y[6 * k + 1] - c[1]);
+        let (dvx, dvy) = (y[6 * k + 3] - v[0], y[6 * k + 4] - v[1]);
+        assert!((dvx + eq.omega * dy).abs() <= 1e-11 && (dvy - eq.omega * dx).abs() <= 1e-11);
+    }
+}
