@@ -357,7 +357,9 @@ pub fn convergence(
 }
 
 /// Work-precision diagram: error against computing time, log-log, one series per method (points at
-/// decreasing tolerance from left to right); failed runs are left out.
+/// decreasing tolerance from left to right); failed runs, and runs equal to the reference (error 0, no
+/// place on a log axis), are left out. Errors are drawn as measured: near the reference's own accuracy
+/// they stop falling (a floor of the reference, not of the method).
 pub fn work_precision(
     title: &str,
     points: &[crate::studies::work_precision::WorkPoint],
@@ -392,8 +394,10 @@ pub fn work_precision(
         let col = PALETTE[i % PALETTE.len()];
         let pts: Vec<(f64, f64)> = points
             .iter()
-            .filter(|p| p.method == *m && p.error_m.is_finite() && p.wall_s.is_finite())
-            .map(|p| (p.wall_s, p.error_m.max(1e-6)))
+            .filter(|p| {
+                p.method == *m && p.error_m.is_finite() && p.error_m > 0.0 && p.wall_s.is_finite()
+            })
+            .map(|p| (p.wall_s, p.error_m))
             .collect();
         f = f.series(
             Series::new(*m, pts)

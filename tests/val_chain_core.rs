@@ -2,6 +2,8 @@
 //! invariants with the mechanism locked (energy, angular momentum) and releasing (energy balance with the
 //! work of the brake and of the growing first link), each with a negative control.
 
+mod common;
+
 use tether_deploy::chain::forces::{ChainModel, ConstantBrake, Mechanism, Reference};
 use tether_deploy::chain::{idx_l, tolerances, Chain, ChainParams};
 use tether_deploy::params::Earth;
@@ -70,12 +72,7 @@ fn val_chain_jvp_matches_finite_differences() {
         };
         let nn = y.len();
         for dir in 0..6 {
-            let u: Vec<f64> = (0..nn)
-                .map(|i| {
-                    (((i * 7 + dir * 13) % 11) as f64 - 5.0) / 5.0
-                        * if i % 6 < 3 { 1.0 } else { 1e-3 }
-                })
-                .collect();
+            let u = common::chain_direction(nn, dir);
             let mut jv = vec![0.0; nn];
             model.jvp(0.0, &y, &u, &mut jv);
             let h = 1e-2;

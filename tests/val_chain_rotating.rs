@@ -4,6 +4,8 @@
 //! control: a librating chain is not), and an integration in turning axes agrees with the inertial one
 //! and with the explicit method. 3-D states and chains that are not the paper's.
 
+mod common;
+
 use tether_deploy::chain::equilibrium::{
     evenly_spaced_radii, radial_equilibrium, Orientation, RadialEquilibrium,
 };
@@ -50,6 +52,20 @@ fn perturbed(eq: &RadialEquilibrium, radial: f64) -> Vec<f64> {
     y
 }
 
+/// The model of the equilibrium's chain relative to the equilibrium's own (co-rotating Kepler) reference.
+fn on_reference<'a>(
+    p: &'a ChainParams,
+    eq: &'a RadialEquilibrium,
+    mechanism: Mechanism<'a>,
+) -> ChainModel<'a> {
+    ChainModel {
+        params: p,
+        chain: &eq.chain,
+        mechanism,
+        reference: eq.reference(),
+    }
+}
+
 fn max_abs(x: &[f64]) -> f64 {
     x.iter().fold(0.0f64, |a, b| a.max(b.abs()))
 }
@@ -58,12 +74,7 @@ fn max_abs(x: &[f64]) -> f64 {
 fn val_chain_rotating_round_trip_and_chain_rule() {
     let eq = equilibrium();
     let p = ChainParams::new(MU, eq.stiffness, 0.0, 0.3).unwrap();
-    let model = ChainModel {
-        params: &p,
-        chain: &eq.chain,
-        mechanism: Mechanism::Locked,
-        reference: eq.reference(),
-    };
+    let model = on_reference(&p, &eq, Mechanism::Locked);
     let rot = Rotating::new(model.reference, eq.n());
     let y = perturbed(&eq, 0.5);
     for t in [0.0, 777.7, 5432.1] {
@@ -107,28 +118,19 @@ fn val_chain_rotating_jvp_matches_finite_differences_and_the_pattern() {
     let brake = ConstantBrake(0.04);
     for (damping, release) in [(0.0, false), (0.0, true), (4.0, true)] {
         let p = ChainParams::new(MU, eq.stiffness, damping, 0.3).unwrap();
-        let model = ChainModel {
-            params: &p,
-            chain: &eq.chain,
-            mechanism: if release {
-                Mechanism::Release(&brake)
-            } else {
-                Mechanism::Locked
-            },
-            reference: eq.reference(),
+        let mechanism = if release {
+            Mechanism::Release(&brake)
+        } else {
+            Mechanism::Locked
         };
+        let model = on_reference(&p, &eq, mechanism);
         let rot = Rotating::new(model.reference, eq.n());
         let t = 1234.5;
         let z = rot.to_turning(t, &perturbed(&eq, 0.5));
         let nn = z.len();
         let pattern = rot.jacobian_pattern(&model);
         for dir in 0..6 {
-            let u: Vec<f64> = (0..nn)
-                .map(|i| {
-                    (((i * 7 + dir * 13) % 11) as f64 - 5.0) / 5.0
-                        * if i % 6 < 3 { 1.0 } else { 1e-3 }
-                })
-                .collect();
+            let u = common::chain_direction(nn, dir);
             let mut jv = vec![0.0; nn];
             rot.jvp(&model, t, &z, &u, &mut jv);
             let h = 1e-2;
@@ -173,12 +175,7 @@ fn val_chain_rotating_equilibrium_is_a_fixed_point() {
     // z' of the order of the tidal accelerations, far above the bound.
     let eq = equilibrium();
     let p = ChainParams::new(MU, eq.stiffness, 0.0, 0.3).unwrap();
-    let model = ChainModel {
-        params: &p,
-        chain: &eq.chain,
-        mechanism: Mechanism::Locked,
-        reference: eq.reference(),
-    };
+    let model = on_reference(&p, &eq, Mechanism::Locked);
     let rot = Rotating::new(model.reference, eq.n());
     for t in [0.0, 2500.0] {
         let y = eq.state_at(t, eq.reference());
@@ -211,12 +208,7 @@ fn val_chain_rotating_integration_agrees_with_inertial_and_explicit() {
     // comparison of methods.
     let eq = equilibrium();
     let p = ChainParams::new(MU, eq.stiffness, 0.0, 0.3).unwrap();
-    let model = ChainModel {
-        params: &p,
-        chain: &eq.chain,
-        mechanism: Mechanism::Locked,
-        reference: eq.reference(),
-    };
+    let model = on_reference(&p, &eq, Mechanism::Locked);
     let y0 = perturbed(&eq, 0.0);
     let n = eq.n();
     let settings = |rtol: f64| Settings {
@@ -248,24 +240,18 @@ fn val_chain_rotating_integration_agrees_with_inertial_and_explicit() {
         |_| Control::Continue,
     )
     .unwrap();
-    let explicit = integrate(
-        |t, y, dy| model.rhs(t, y, dy),
-        Events::none(),
-        &y0,
-        span,
-        &settings(1e-11),
-        |_| Control::Continue,
-    )
-    .unwrap();
-    let reference = integrate(
-        |t, y, dy| model.rhs(t, y, dy),
-        Events::none(),
-        &y0,
-        span,
-        &settings(1e-12),
-        |_| Control::Continue,
-    )
-    .unwrap();
+    let tsit45 = |rtol: f64| {
+        integrate(
+            |t, y, dy| model.rhs(t, y, dy),
+            Events::none(),
+            &y0,
+            span,
+            &settings(rtol),
+            |_| Control::Continue,
+        )
+        .unwrap()
+    };
+    let (explicit, reference) = (tsit45(1e-11), tsit45(1e-12));
     let worst = |y: &[f64]| {
         (0..6 * n)
             .filter(|i| i % 6 < 3)

@@ -135,3 +135,14 @@ pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
         ..default
     }
 }
+
+/// Direction number `dir` of the chain Jacobian-vector product checks: components in [-1, 1] (a fixed
+/// pseudo-random pattern), scaled by 1e-3 on the velocity and mechanism-rate slots (i mod 6 >= 3) so that
+/// a central difference with step h moves positions by ~h m and velocities by ~1e-3 h m/s.
+pub fn chain_direction(nn: usize, dir: usize) -> Vec<f64> {
+    (0..nn)
+        .map(|i| {
+            (((i * 7 + dir * 13) % 11) as f64 - 5.0) / 5.0 * if i % 6 < 3 { 1.0 } else { 1e-3 }
+        })
+        .collect()
+}
