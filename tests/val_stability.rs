@@ -138,8 +138,12 @@ fn val_stability_a_star_of_an_extreme_system_is_found() {
 }
 
 #[test]
-#[ignore = "found by the property test (random seed): the closed-form quartic and the AD eigenvalues differ by 1.9e-9 against ROOT_TOL = 1e-9 for this system; the roots are well conditioned (cond 1.3 to 3.9), so it is not round-off; cause not found"]
 fn val_stability_closed_form_matches_ad_for_a_heavy_high_system() {
+    // Found by the property test (random seed): the closed-form quartic and the AD eigenvalues differed by
+    // 1.9e-9 against ROOT_TOL = 1e-9. The quartic's roots were accurate (Newton polishing moves them by
+    // 6e-15); the eigenvalues were not: in SI units the Jacobian couples L (m) and theta (rad) with
+    // entries a factor ~L_end^2 apart, and the eigen-solver's round-off grows with that imbalance. With
+    // the balanced, dimensionless Jacobian (`dimensionless_jacobian`) the gap is 2e-15.
     let m1 = 210.58084034742092;
     let m = model(
         m1,

@@ -105,10 +105,27 @@ pub fn jacobian_at_end(
     jac
 }
 
+/// The closed loop's Jacobian made dimensionless: time in units of 1/Omega and L in units of L_end, i.e.
+/// D^-1 J D / Omega with D = diag(L_end, L_end Omega, 1, Omega, 1, Omega) for the state
+/// (L, L', theta, theta', beta, beta'). Same eigenvalues as J / Omega, but balanced: in SI units the
+/// entries coupling L (m) and theta (rad) differ by a factor of order L_end^2 (1e9 at 30 km), and the
+/// eigenvalues of the unbalanced matrix carry round-off of order eps times that imbalance (measured:
+/// 1.9e-9 against the closed-form quartic for a 28 km tether, 3e-15 once balanced).
+pub fn dimensionless_jacobian(
+    model: &NominalModel,
+    law: &EndStateLaw,
+    eq: Equilibrium,
+) -> SMatrix<f64, 6, 6> {
+    let om = model.orbit.omega();
+    let j = jacobian_at_end(model, law, eq);
+    let d = [law.l_end, law.l_end * om, 1.0, om, 1.0, om];
+    SMatrix::<f64, 6, 6>::from_fn(|r, c| j[(r, c)] * d[c] / (d[r] * om))
+}
+
 /// Eigenvalues of the linearised closed loop divided by Omega (dimensionless), sorted by real part then
-/// imaginary part.
+/// imaginary part; computed from [`dimensionless_jacobian`].
 pub fn eigenvalues(model: &NominalModel, law: &EndStateLaw, eq: Equilibrium) -> Vec<Complex<f64>> {
-    let j = jacobian_at_end(model, law, eq) / model.orbit.omega();
+    let j = dimensionless_jacobian(model, law, eq);
     let mut ev: Vec<Complex<f64>> = j.complex_eigenvalues().iter().copied().collect();
     ev.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     ev
@@ -167,7 +184,7 @@ pub fn planar_asymptotically_stable(
     law: &EndStateLaw,
     eq: Equilibrium,
 ) -> bool {
-    let j = jacobian_at_end(model, law, eq) / model.orbit.omega();
+    let j = dimensionless_jacobian(model, law, eq);
     let inplane = j.fixed_view::<4, 4>(0, 0).into_owned();
     inplane
         .complex_eigenvalues()
