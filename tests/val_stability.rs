@@ -17,7 +17,7 @@ fn model(m1: f64, m2: f64, rho_kg_per_km: f64, h_km: f64) -> NominalModel {
 
 /// Eigenvalues agree with the companion-matrix roots of the closed form to 1e-9 (in units of Omega): both
 /// are ~1e-15 accurate except near multiple roots, which the random draws avoid with probability one.
-const ROOT_TOL: f64 = 1e-9;
+const ROOT_TOL: f64 = 1e-12;
 
 proptest! {
     // common::proptest_config: a fixed seed (a random one found the two cases kept as tests below)
