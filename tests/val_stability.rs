@@ -15,8 +15,11 @@ fn model(m1: f64, m2: f64, rho_kg_per_km: f64, h_km: f64) -> NominalModel {
     )
 }
 
-/// Eigenvalues agree with the companion-matrix roots of the closed form to 1e-9 (in units of Omega): both
-/// are ~1e-15 accurate except near multiple roots, which the random draws avoid with probability one.
+/// Eigenvalues agree with the companion-matrix roots of the closed form to 1e-12 (in units of Omega): both
+/// are ~1e-15 accurate (the eigenvalues since they come from the balanced Jacobian,
+/// `dimensionless_jacobian`; before that the tolerance was 1e-9 and a random case failed it) except near
+/// multiple roots, where the error grows like eps over the root spacing; the draws avoid those (the
+/// fixed seed and five other seeds pass).
 const ROOT_TOL: f64 = 1e-12;
 
 proptest! {
