@@ -175,19 +175,20 @@ fn nominal(c: &Case, m_i: f64, t_end: f64) -> (Vec<NominalSample>, Option<f64>) 
 }
 
 /// The two-point chain at relative tolerance `rtol`, absolute rtol m and rtol m/s (the link's stretch,
-/// T L / c, is 2e-7 m to 2e-4 m here: it must be resolved far below that) to `t_end`.
-fn chain(c: &Case, rtol: f64, t_end: f64) -> ChainRun {
+/// T L / c, is 2e-7 m to 2e-4 m here: it must be resolved far below that) to `t_end`, with the
+/// mechanism's inertia `m_i` (kg), integrated with `method` (sparse).
+fn chain(c: &Case, m_i: f64, method: ImplicitMethod, rtol: f64, t_end: f64) -> ChainRun {
     let spec = ChainSpec {
         sys: c.sys,
         orbit: c.orbit,
-        params: ChainParams::new(c.orbit.mu(), STIFFNESS, DAMPING, M_I).unwrap(),
+        params: ChainParams::new(c.orbit.mu(), STIFFNESS, DAMPING, m_i).unwrap(),
         segment: c.l_end,
         first_min: 0.5 * c.l_end,
         n_final: 2,
         rule: VelocityRule::Material,
         gains: (0.0, 0.0),
         f_min: c.law.f_min.unwrap(),
-        method: ChainMethod::Implicit(ImplicitMethod::Bdf, LinearAlgebra::Sparse),
+        method: ChainMethod::Implicit(method, LinearAlgebra::Sparse),
         rtol,
         t_end,
         dt_out: DT,
@@ -241,13 +242,28 @@ fn length_bound(c: &Case, run: &ChainRun) -> f64 {
 
 #[test]
 fn val_chain_stiff_two_points_reproduce_the_nominal_model_with_its_mechanism() {
+    check_against_nominal(M_I, ImplicitMethod::Bdf);
+}
+
+#[test]
+fn val_chain_stiff_two_points_with_a_light_mechanism() {
+    // m_i = 1 g: the reel on the 1 cm first link at the start is far stiffer (eigenvalues of the damped
+    // strain ~eta / (l m_i) ~ 1e11 1/s). BDF fails there (error-test failures at 5317 s) and ESDIRK34 at
+    // the start (2.4e-7 s), each with an error naming the time and state; TR-BDF2 runs, and the same
+    // bounds hold.
+    check_against_nominal(1e-3, ImplicitMethod::TrBdf2);
+}
+
+/// The comparison of the module documentation for a mechanism of inertia `m_i` (kg) in both models,
+/// the chain integrated with `method`.
+fn check_against_nominal(m_i: f64, method: ImplicitMethod) {
     let c = case();
     let t_end = c.orbit.period();
-    let (nom, crossing) = nominal(&c, M_I, t_end);
+    let (nom, crossing) = nominal(&c, m_i, t_end);
     let crossing =
         crossing.expect("law (24) overshoots L_end and asks for L' < 0 within one orbit");
-    let run = chain(&c, 1e-12, t_end);
-    let coarse = chain(&c, 1e-11, t_end);
+    let run = chain(&c, m_i, method, 1e-12, t_end);
+    let coarse = chain(&c, m_i, method, 1e-11, t_end);
     assert!(run.insertions.is_empty());
 
     // The mechanism locks where the nominal model's rate crosses zero. Tolerance 1 s: the rates differ by
@@ -322,7 +338,7 @@ fn val_chain_stiff_two_points_negative_control_nominal_model_without_the_mechani
     let c = case();
     let t_end = 5300.0;
     let (nom, _) = nominal(&c, 0.0, t_end);
-    let run = chain(&c, 1e-11, t_end);
+    let run = chain(&c, M_I, ImplicitMethod::Bdf, 1e-11, t_end);
     let bound_l = length_bound(&c, &run);
     let (mut worst_l, mut worst_t) = (0.0f64, 0.0f64);
     for s in run.samples.iter().filter(|s| s.t > 100.0) {
