@@ -17,9 +17,11 @@
 //! which is the same ODE in other variables (no approximation): the velocities are still inertial
 //! velocities, only expressed in turning axes, so the model and its invariants are untouched. A chain at
 //! its radial relative equilibrium is a fixed point of z' (the test `val_chain_rotating_*` checks this to
-//! round-off), and its Jacobian is constant in time. The error norm is the same: the tolerances of the
-//! three components of a point's position (and velocity) are equal, and a rotation keeps their sum of
-//! squares.
+//! round-off), and its Jacobian is constant in time. The error norm is not quite the same: its absolute
+//! part is (the three components of a point's position, and of its velocity, have equal absolute
+//! tolerances, and a rotation keeps their sum of squares), but its relative part rtol |y_i| follows the
+//! components, and in turning axes the along-track components of a hanging chain stay small. So the
+//! turning axes can take more steps at the same tolerance (measured in `validation/CHAIN.md`, "Speed").
 
 use super::forces::{ChainModel, Reference};
 use crate::solver::{
