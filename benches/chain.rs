@@ -5,6 +5,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 use std::path::Path;
+use tether_deploy::app::studies::{run_case, Variant};
 use tether_deploy::chain::equilibrium::{evenly_spaced_radii, radial_equilibrium, Orientation};
 use tether_deploy::chain::forces::{ChainModel, Mechanism, Reference};
 use tether_deploy::chain::rotating::integrate_implicit_turning;
@@ -16,14 +17,14 @@ use tether_deploy::solver::{
     integrate, integrate_implicit, integrate_implicit_with_pattern, Control, Events,
     ImplicitMethod, LinearAlgebra, Settings,
 };
-use tether_deploy::studies::{run_case, Variant};
 
 fn bench_paper_case(c: &mut Criterion) {
     let mut cs = Scenario::load(Path::new("paper-cases/chain_law24_fig5a.toml"))
         .unwrap()
         .chain()
-        .unwrap();
-    cs.separation.d_theta = cs.nominal.initial.theta;
+        .unwrap()
+        .case;
+    cs.separation = cs.ideal_separation();
     let mut g = c.benchmark_group("chain_paper_case");
     g.sample_size(10);
     g.bench_function("law24_ideal_1km_segments_31_points", |b| {

@@ -7,10 +7,10 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::path::Path;
+use tether_deploy::app::studies::convergence::convergence;
+use tether_deploy::app::studies::monte_carlo::monte_carlo;
 use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::scenario::{ChainScenario, Scenario};
-use tether_deploy::studies::convergence::convergence;
-use tether_deploy::studies::monte_carlo::monte_carlo;
 
 fn law24() -> ChainScenario {
     Scenario::load(Path::new("paper-cases/chain_law24_fig5a.toml"))
@@ -28,14 +28,14 @@ fn bench_convergence(c: &mut Criterion) {
     ] {
         let mut base = law24();
         if let Some(m) = method {
-            base.spec.method = m;
+            base.case.spec.method = m;
         }
         g.bench_function(
             format!("convergence_law24_minus20deg_5_segment_lengths_{label}"),
             |b| {
                 b.iter(|| {
                     black_box(
-                        convergence(&base, &[3000.0, 2000.0, 1000.0, 500.0, 250.0], &|| {})
+                        convergence(&base.case, &[3000.0, 2000.0, 1000.0, 500.0, 250.0], &|| {})
                             .unwrap()
                             .fits
                             .len(),
@@ -48,7 +48,7 @@ fn bench_convergence(c: &mut Criterion) {
             .expect("the scenario has a [monte_carlo] section");
         mc.runs = 50;
         g.bench_function(format!("monte_carlo_law24_3km_50_runs_{label}"), |b| {
-            b.iter(|| black_box(monte_carlo(&base, &mc, &|| {}).unwrap().outcomes.len()))
+            b.iter(|| black_box(monte_carlo(&base.case, &mc, &|| {}).unwrap().outcomes.len()))
         });
     }
     g.finish();

@@ -21,16 +21,17 @@
 //! the line with a `NOTE:`, and `validation/ERRATA.md` gives the evidence.
 #![warn(missing_docs)]
 
-pub mod cases;
+// Core numerics: know nothing of scenario files, output files or figures.
 pub mod chain;
 pub mod control;
 pub mod design;
-pub mod figures;
 pub mod nominal;
-pub mod output;
+pub mod numerics;
 pub mod params;
-pub mod plots;
-pub mod report;
-pub mod scenario;
 pub mod solver;
-pub mod studies;
+
+// The scenario layer: TOML files -> validated, typed values of the core.
+pub mod scenario;
+
+// The application layer: commands, output files, figures, studies, the report.
+pub mod app;

@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use tether_deploy::plots::{
+use tether_deploy::app::plot::{
     format_number, render, render_grid, Dash, Figure, LegendPos, MarkerShape, PlotError, Series,
 };
 

@@ -3,55 +3,27 @@
 //! the energy balance over the whole deployment with every insertion booked, and the conservation at each
 //! insertion.
 
+mod common;
+
 use tether_deploy::chain::insertion::VelocityRule;
-use tether_deploy::chain::simulate::{simulate, ChainMethod, ChainSpec, Feedback, Separation};
-use tether_deploy::chain::ChainParams;
-use tether_deploy::control::program::NominalProgram;
-use tether_deploy::scenario::Scenario;
+use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::solver::{ImplicitMethod, LinearAlgebra};
 
 /// Points when fully deployed: 3 km segments of the 30 km tether.
 const N_FINAL: usize = 11;
 
+/// The law (24) chain case (3 km segments) with ideal separation, the velocity rule `rule`, BDF at rtol
+/// 1e-8 (an implicit method, independent of the default explicit one), sampled every 100 s.
 fn run(rule: VelocityRule) -> (tether_deploy::chain::simulate::ChainRun, f64, f64, f64) {
-    let path = format!("{}/paper-cases/law24_fig2.toml", env!("CARGO_MANIFEST_DIR"));
-    let ns = Scenario::load(std::path::Path::new(&path))
-        .unwrap()
-        .nominal()
-        .unwrap();
-    let prog = NominalProgram::build(&ns.model, ns.law.as_ref(), &ns.initial, &ns.spec).unwrap();
-    let seg = ns.l_end / (N_FINAL - 1) as f64;
-    let spec = ChainSpec {
-        sys: ns.model.sys,
-        orbit: ns.model.orbit,
-        params: ChainParams::new(ns.model.orbit.mu(), 7070.0, 0.0, 0.3).unwrap(),
-        segment: seg,
-        first_min: 0.01 * seg,
-        n_final: N_FINAL,
-        rule,
-        gains: (0.243, 7.824),
-        f_min: 0.0,
-        method: ChainMethod::Implicit(ImplicitMethod::Bdf, LinearAlgebra::Sparse),
-        rtol: 1e-8,
-        t_end: prog.t_end(),
-        dt_out: 100.0,
-        points_every: 0,
-        pos_scale: 1e3,
-        vel_scale: 1.0,
-    };
-    let fb = Feedback {
-        program: &prog,
-        p_l: 0.243,
-        p_v: 7.824,
-        rho: ns.model.sys.rho(),
-    };
-    let sep = Separation {
-        v0: 2.5,
-        l0: 0.01,
-        d_theta: 0.0,
-        d_beta: 0.0,
-    };
-    let run = simulate(&spec, &fb, &sep, 30e3, |_| {}).unwrap();
+    let mut case = common::chain("chain_law24_fig5a.toml").case;
+    case.separation = case.ideal_separation();
+    assert_eq!(case.spec.n_final, N_FINAL);
+    case.spec.rule = rule;
+    case.spec.method = ChainMethod::Implicit(ImplicitMethod::Bdf, LinearAlgebra::Sparse);
+    case.spec.rtol = 1e-8;
+    case.spec.dt_out = 100.0;
+    case.spec.points_every = 0;
+    let (prog, run) = case.run(|_, _| {}).unwrap();
     let last = run.samples.last().unwrap();
     let nominal = prog.at(last.t);
     let (dl, dv) = (last.l - nominal.l(), last.v_l - nominal.v());
@@ -70,7 +42,7 @@ fn val_chain_velocity_rule_transients() {
     // through the insertions; interpolating between body 1 and the next point (Interpolated) gives the new
     // point the slower velocity of body 1's neighbourhood, the first link goes slack and the brake chatters.
     // Measured (3 km segments, sampled every 100 s): max |l - L| 0.05 m against 21 m, 12 mechanism
-    // switches against 160 (examples/chain_paper_cases.rs, sampled every 20 s: 0.3 m against 24 m). The
+    // switches against 160 (sampled every 20 s: 0.3 m against 24 m). The
     // default is Material on this evidence; the test keeps the ordering with a factor 10 margin.
     let (ri, _, _, max_i) = run(VelocityRule::Interpolated);
     let (rm, _, _, max_m) = run(VelocityRule::Material);

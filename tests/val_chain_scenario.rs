@@ -99,7 +99,7 @@ fn val_input_bad_chain_scenarios_name_the_key() {
         ),
         (
             "bad_bound",
-            good.replace("bound = \"at_most\"", "bound = \"below\""),
+            good.replace("bound = \"at_most\"", "bound = \"under\""),
             "bound",
         ),
     ];

@@ -3,14 +3,12 @@
 //! halving the step fraction bounds its actual error on the paper's case against the error-controlled
 //! Tsit45. All set-ups are 3-D and none is a paper case except the last test.
 
-use std::path::Path;
+use tether_deploy::app::studies::{run_case, Variant};
 use tether_deploy::chain::forces::{Brake, ChainModel, Mechanism, Reference};
 use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::chain::verlet::{integrate_verlet, omega_bound, VerletSettings};
 use tether_deploy::chain::{idx_l, tolerances, Chain, ChainParams};
-use tether_deploy::scenario::Scenario;
 use tether_deploy::solver::{integrate, Control, Events, Settings, SolverError};
-use tether_deploy::studies::{run_case, Variant};
 
 const MU: f64 = 398600.4418e9;
 const R0: f64 = 6371e3 + 850e3;
@@ -359,13 +357,15 @@ fn val_verlet_error_estimate_bounds_its_error_on_the_paper_case() {
     // difference between the two runs; the actual difference from Tsit45 must lie within 3 times that
     // estimate plus 1e-4 m (Tsit45's error and the round-off of the measures). The maximum rate error is
     // left out: it is a peak sampled at the output and event times, which differ between methods.
-    let mut cs = Scenario::load(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("paper-cases/chain_law24_fig5a.toml"),
+    let mut cs = tether_deploy::scenario::Scenario::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("paper-cases/chain_law24_fig5a.toml"),
     )
     .unwrap()
     .chain()
-    .unwrap();
-    cs.separation.d_theta = cs.nominal.initial.theta;
+    .unwrap()
+    .case;
+    cs.separation = cs.ideal_separation();
     let run = |m: ChainMethod, rtol: f64| {
         run_case(&cs, &Variant::Method(m, rtol), false)
             .unwrap()

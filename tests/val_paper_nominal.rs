@@ -1,90 +1,73 @@
-//! The paper's numbers for the nominal cases (Figs. 2-4), each compared with ours within the tolerance
-//! written, with its reason, beside the value in `paper-cases/*.toml` (the single source of the reference
-//! values). Known non-reproductions stay visible as ignored tests with the ERRATA entry that explains them.
+//! The paper's numbers for the nominal cases (Figs. 2-4): every `[[paper]]` row of `paper-cases/*.toml`
+//! (the single source of the reference values) is compared with ours by the report's own verdict
+//! ([`Bound::verdict`]): rows without a discrepancy entry must agree, rows with one must differ (if a
+//! change of model makes one agree, its ERRATA entry must be revisited). The discrepancies' own numbers
+//! are pinned in `tests/val_errata.rs`.
 
-use tether_deploy::cases::NominalResult;
-use tether_deploy::scenario::Scenario;
+mod common;
 
-fn case_path(name: &str) -> String {
-    format!("{}/paper-cases/{name}.toml", env!("CARGO_MANIFEST_DIR"))
-}
+use tether_deploy::app::nominal::NominalResult;
+use tether_deploy::scenario::{Quantity, Verdict};
 
-/// Run `case` and compare `quantity` with the paper's value and tolerance from the scenario file.
-fn check(case: &str, quantity: &str) {
-    let sc = Scenario::load(std::path::Path::new(&case_path(case))).unwrap();
-    let pv = sc
-        .file
-        .paper
-        .iter()
-        .find(|p| p.quantity == quantity)
-        .expect("quantity listed in the scenario");
+/// Run the nominal paper case `case` and check every row of its `[[paper]]` table; returns the number of
+/// rows with a discrepancy entry.
+fn check_case(case: &str) -> usize {
+    let sc = common::scenario(case);
     let ns = sc.nominal().unwrap();
     let r = NominalResult::run(&ns).unwrap();
-    let ours = *r.quantities.get(quantity).expect("quantity computed");
-    assert!(
-        (ours - pv.value).abs() <= pv.tolerance,
-        "{case}: {quantity} ours {ours} vs paper {} +/- {} ({})",
-        pv.value,
-        pv.tolerance,
-        pv.reason
-    );
+    let mut differing = 0;
+    for pv in &sc.file.paper {
+        let ours = r.quantities.get(&pv.quantity).copied();
+        let v = pv.bound.verdict(ours, pv.value, pv.upper, pv.tolerance);
+        let want = if pv.discrepancy.is_some() {
+            differing += 1;
+            Verdict::Differs
+        } else {
+            Verdict::Agrees
+        };
+        assert_eq!(
+            v,
+            want,
+            "{case}: {} ours {ours:?} vs paper {:?} {} +/- {} ({}; discrepancy {:?})",
+            pv.quantity.name(),
+            pv.bound,
+            pv.value,
+            pv.tolerance,
+            pv.reason,
+            pv.discrepancy
+        );
+    }
+    differing
 }
 
 #[test]
-fn val_paper_fig2_end_bodies_weighted_vs_weightless_almost_3_km() {
-    check("law24_fig2", "max_body_distance_km");
+fn val_paper_fig2_rows() {
+    // agree: the end bodies of the weighted and weightless runs differ by almost 3 km; the tether mass is
+    // 6 kg. Differ (D1): the time to 0.2 % of L_end and the error at three orbits.
+    assert_eq!(check_case("law24_fig2.toml"), 2);
 }
 
 #[test]
-fn val_paper_fig2_tether_mass_6_kg() {
-    check("law24_fig2", "tether_mass_end_kg");
+fn val_paper_fig4_rows() {
+    // agree: 1.5 h, the length difference reaching 1.5 km, the end bodies almost 3.5 km apart. Differ:
+    // the end length and the tether mass (D2), the end rate difference "almost 2.3 m/s" (D3).
+    assert_eq!(check_case("relay27_fig4.toml"), 4);
 }
 
 #[test]
-#[ignore = "ERRATA D1: our law (24) run reaches 0.2 % of L_end after 3.66 orbits, not about 3"]
-fn val_paper_fig2_deployment_about_three_orbits() {
-    check("law24_fig2", "time_to_0p2_percent_orbits");
-}
-
-#[test]
-#[ignore = "ERRATA D1: at 3 orbits our length error is 0.72 %, not 0.2 %"]
-fn val_paper_fig2_length_error_0p2_percent_at_three_orbits() {
-    check("law24_fig2", "abs_length_error_percent_at_3_orbits");
-}
-
-#[test]
-fn val_paper_fig4_deployment_time_1p5_h() {
-    check("relay27_fig4", "end_time_h");
-}
-
-#[test]
-#[ignore = "ERRATA D2: with the paper's F_max, t_n our relay run ends at 29.07 km, not 30 km"]
-fn val_paper_fig4_end_length_30_km() {
-    check("relay27_fig4", "end_length_km");
-}
-
-#[test]
-#[ignore = "ERRATA D2: the end length is 29.07 km, so the tether mass is 5.81 kg, not 6 kg"]
-fn val_paper_fig4_tether_mass_6_kg() {
-    check("relay27_fig4", "tether_mass_end_kg");
-}
-
-#[test]
-fn val_paper_fig4a_end_rate_difference_almost_2p3() {
-    check("relay27_fig4", "end_rate_difference_m_per_s");
-}
-
-#[test]
-fn val_paper_fig4a_weightless_end_rate_negative() {
-    check("relay27_fig4", "comparison_end_rate_m_per_s");
-}
-
-#[test]
-fn val_paper_fig4b_length_difference_reaches_1p5_km() {
-    check("relay27_fig4", "max_length_difference_km");
-}
-
-#[test]
-fn val_paper_fig4_end_bodies_differ_almost_3p5_km() {
-    check("relay27_fig4", "max_body_distance_km");
+fn val_paper_nominal_quantities_are_all_of_the_nominal_kind() {
+    // every quantity a nominal case names is computed for it (none is silently "not computed")
+    for case in ["law24_fig2.toml", "relay27_fig4.toml"] {
+        let sc = common::scenario(case);
+        let ns = sc.nominal().unwrap();
+        let r = NominalResult::run(&ns).unwrap();
+        for pv in &sc.file.paper {
+            assert!(
+                r.quantities.contains_key(&pv.quantity),
+                "{case}: {} not computed",
+                pv.quantity.name()
+            );
+        }
+    }
+    assert!(Quantity::ALL.len() > 40);
 }

@@ -2,24 +2,23 @@
 //! Monte Carlo reproducibility, and the paper's sensitivity claims (each test fails if the claim does not
 //! hold in our model).
 
-use std::path::Path;
-use tether_deploy::scenario::{ChainScenario, Scenario};
-use tether_deploy::studies::convergence::{convergence, richardson};
-use tether_deploy::studies::monte_carlo::{monte_carlo, samples, MonteCarloSpec, Spread};
-use tether_deploy::studies::{run_case, Variant};
+mod common;
 
-fn law24() -> ChainScenario {
-    Scenario::load(Path::new("paper-cases/chain_law24_fig5a.toml"))
-        .unwrap()
-        .chain()
-        .unwrap()
+use tether_deploy::app::studies::convergence::{convergence, richardson};
+use tether_deploy::app::studies::monte_carlo::{monte_carlo, samples, MonteCarloSpec};
+use tether_deploy::app::studies::{run_case, Measure, Variant};
+use tether_deploy::chain::case::ChainCase;
+use tether_deploy::scenario::schema::Distribution as Spread;
+
+/// The law (24) chain case with ideal separation.
+fn law24_ideal() -> ChainCase {
+    let mut case = common::chain("chain_law24_fig5a.toml").case;
+    case.separation = case.ideal_separation();
+    case
 }
 
-fn relay() -> ChainScenario {
-    Scenario::load(Path::new("paper-cases/chain_relay27_fig5b.toml"))
-        .unwrap()
-        .chain()
-        .unwrap()
+fn relay() -> ChainCase {
+    common::chain("chain_relay27_fig5b.toml").case
 }
 
 #[test]
@@ -44,8 +43,7 @@ fn val_convergence_law24_final_length_error_is_first_order() {
     // different leading error (p ~ 2). Independent check of the extrapolated limit: the first-order
     // two-point estimate of the 1 km error from the 1 and 2 km values, |Q(1) - Q(2)| / (2 - 1), must
     // cover the distance of the 1 km value from the Richardson limit of the three finest.
-    let mut base = law24();
-    base.separation.d_theta = base.nominal.initial.theta;
+    let base = law24_ideal();
     let c = convergence(&base, &[2000.0, 1000.0, 500.0, 250.0], &|| {}).unwrap();
     let fit = c
         .fits
@@ -55,7 +53,7 @@ fn val_convergence_law24_final_length_error_is_first_order() {
         .1;
     let p = fit.rate.expect("monotone convergence");
     assert!((0.75..=1.5).contains(&p), "rate {p}");
-    let q = |i: usize| c.outcomes[i].measure("final_length_error_m");
+    let q = |i: usize| c.outcomes[i].measure(Measure::FinalLengthError);
     let limit = fit.limit.unwrap();
     let est_1km = (q(1) - q(0)).abs();
     assert!(
@@ -158,9 +156,7 @@ fn val_monte_carlo_samples_follow_their_distributions() {
 /// The final errors and the maximum length error of the law (24) case (3 km segments, as the paper's
 /// cases) for a variant about the ideal separation.
 fn law24_errors(v: Variant) -> (f64, f64, f64) {
-    let mut base = law24();
-    base.separation.d_theta = base.nominal.initial.theta;
-    let o = run_case(&base, &v, false).unwrap();
+    let o = run_case(&law24_ideal(), &v, false).unwrap();
     (
         o.errors.final_length_error_m,
         o.errors.final_rate_error_m_per_s,
@@ -195,8 +191,7 @@ fn val_paper_chain_separation_speed_does_not_add_to_errors_but_direction_does() 
     // ten times more than the speed and inertia extremes do. (The maximum length error during the
     // deployment is NOT ranked this way in our model: a 0.5 m/s speed error gives 42 m, -20 deg 59 m at
     // 3 km segments and 0.5 m converged; see validation/CHAIN.md.)
-    let mut base = law24();
-    base.separation.d_theta = base.nominal.initial.theta;
+    let base = law24_ideal();
     let (mut off, mut sw) = (0.0f64, 0.0f64);
     for v in [
         Variant::SeparationSpeed(2.0),
@@ -229,4 +224,46 @@ fn val_paper_chain_separation_speed_does_not_add_to_errors_but_direction_does() 
         "-20 deg swing {} vs others {sw} rad",
         o.swing.in_plane_rad
     );
+}
+
+#[test]
+fn val_study_claims_agree_or_differ_as_their_entries_say() {
+    // The study claims of paper-cases/claims/studies.toml on the sweeps of the report's plan (m_i and
+    // L'(0), 9 values each, about the ideal direction; the in-plane error at the case's -20 deg only, the
+    // one point the claim uses). The convergence claims need the 0.25 km runs and are pinned instead
+    // (ERRATA D8, tests/val_errata.rs): here they are "not computed". A claim without a discrepancy entry
+    // must agree, one with an entry must differ.
+    use tether_deploy::app::studies::sweep::{linspace, sweep, SweepParam};
+    use tether_deploy::scenario::claims::Claims;
+    let claims = Claims::load(&common::case_path("claims/studies.toml")).unwrap();
+    let cs = common::chain("chain_law24_fig5a.toml");
+    let d_theta = cs.case.direction_errors().0.to_degrees();
+    let base = law24_ideal();
+    let mut sweeps = Vec::new();
+    for (p, xs) in [
+        (SweepParam::MechanismInertia, linspace(0.2, 1.0, 9)),
+        (SweepParam::SeparationSpeed, linspace(2.0, 3.0, 9)),
+        (SweepParam::InPlane, vec![d_theta]),
+    ] {
+        let os = sweep(&base, p, &xs, &|| {}).unwrap();
+        sweeps.push((p, xs, os));
+    }
+    let md = tether_deploy::app::report::study_claims_section(&claims, None, &sweeps, d_theta);
+    let mut checked = 0;
+    for c in &claims.file.paper {
+        let r = md
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{}`", c.quantity.name())))
+            .unwrap();
+        if r.contains("not computed") {
+            assert!(c.quantity.name().starts_with("coarse_segment"), "{r}");
+            continue;
+        }
+        match &c.discrepancy {
+            None => assert!(r.contains("| agrees |"), "{r}"),
+            Some(d) => assert!(r.contains(&format!("**differs**: see ERRATA {d}")), "{r}"),
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 5);
 }

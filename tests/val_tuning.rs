@@ -4,12 +4,13 @@
 //! squares of `plots::contour_lines` are checked on fields with known iso-lines.
 
 use std::path::PathBuf;
+use tether_deploy::app::commands::tune::{run_tune_command, TuneOptions};
+use tether_deploy::app::plot::{contour_lines, join_polylines};
 use tether_deploy::control::laws::Law24;
 use tether_deploy::control::program::{NominalProgram, ProgramEnd};
 use tether_deploy::design::tuning::*;
 use tether_deploy::nominal::NominalModel;
 use tether_deploy::params::{Earth, Orbit, SystemParams};
-use tether_deploy::plots::{contour_lines, join_polylines};
 
 /// The paper's case (m1 = 20 kg, m2 = 10 kg, rho = 0.2 kg/km, H = 1000 km, L_end = 30 km, V0 = 2.5 m/s,
 /// F_min = 0.02 N) with limits of which V_max binds (the unlimited optimum has a peak rate above 5 m/s).
@@ -340,6 +341,18 @@ t_max_s = 60000.0
 rtol = 1e-8
 "#;
 
+/// The `tune` command with its files published, as the command line runs it.
+fn tune_command(
+    sc: &std::path::Path,
+    out: &std::path::Path,
+    opts: TuneOptions,
+) -> Result<String, tether_deploy::app::commands::AnyError> {
+    let mut files = tether_deploy::app::io::FileSet::new();
+    let s = run_tune_command(&mut files, sc, out, opts)?;
+    files.publish()?;
+    Ok(s)
+}
+
 #[test]
 fn val_tuning_command_writes_csv_json_png() {
     let dir = tmp("val_tuning_command");
@@ -351,7 +364,7 @@ fn val_tuning_command_writes_csv_json_png() {
         grid: 9,
         ..TuneOptions::default()
     };
-    let summary = run_tune_command(&sc, &out, opts).unwrap();
+    let summary = tune_command(&sc, &out, opts).unwrap();
     assert!(summary.contains("optimum: a = "), "{summary}");
     let csv = std::fs::read_to_string(out.join("tune.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
@@ -385,10 +398,10 @@ fn val_tuning_command_writes_csv_json_png() {
         "kind = \"relay27\"\nF_min_N = 0.01\nF_max_N = 0.3\nt_n_s = 4000.0\nL_end_km = 12.0",
     );
     std::fs::write(&sc, relay).unwrap();
-    let e = run_tune_command(&sc, &out, TuneOptions::default()).unwrap_err();
+    let e = tune_command(&sc, &out, TuneOptions::default()).unwrap_err();
     assert!(e.to_string().contains("law.kind"), "{e}");
     std::fs::write(&sc, OTHER_SCENARIO.replace("F_min_N = 0.01\n", "")).unwrap();
-    let e = run_tune_command(&sc, &out, TuneOptions::default()).unwrap_err();
+    let e = tune_command(&sc, &out, TuneOptions::default()).unwrap_err();
     assert!(e.to_string().contains("law.F_min_N"), "{e}");
 }
 

@@ -1,9 +1,15 @@
 //! The distributed model (28)-(30): the tether as a chain of material points joined by one-sided Hooke
 //! links, in the geocentric inertial frame, coupled to the braking mechanism (29).
 //!
-//! This is the foundation of issue 5: state layout, forces, the mechanism, the analytic Jacobian-vector
-//! product, and the invariants. Point insertion, the feedback law (23) driven by a nominal program and
-//! the paper's cases build on it.
+//! - [`forces`]: state layout, forces, the mechanism (29), the analytic Jacobian-vector product, the
+//!   invariants;
+//! - [`insertion`]: the introduction of a new point;
+//! - [`simulate`]: integration between insertions and mechanism switches, the feedback law (23) as the
+//!   brake, the log of samples, insertions and switches;
+//! - [`verlet`], [`rotating`]: the Verlet integrator and the turning axes of the implicit methods;
+//! - [`equilibrium`]: the exact radial relative equilibrium;
+//! - [`case`]: a whole chain case (program + chain + separation) as typed values, and its run;
+//! - [`measures`]: the paper's error measures of a run against its program.
 //!
 //! # State layout
 //! For n points (point 0 is body 1, which releases the tether; point n-1 is body 2), the flat vector is
@@ -15,10 +21,11 @@
 //! Links 1..n-2 have fixed rest lengths. The first link (from body 1) has the rest length
 //! l - (sum of the others): it grows as tether is released (paper, text after eq. 30).
 
+pub mod case;
 pub mod equilibrium;
 pub mod forces;
 pub mod insertion;
-pub mod output;
+pub mod measures;
 pub mod rotating;
 pub mod simulate;
 pub mod verlet;

@@ -22,47 +22,23 @@ use super::{idx_l, tolerances, Chain, ChainParams};
 /// 1e-3 rad/s) are resolved to (h Omega)^2 ~ 1e-6 even at this step; the chain's stiffness bounds the
 /// step far below it in practice.
 pub const VERLET_H_MAX: f64 = 1.0;
-use crate::control::program::NominalProgram;
+use crate::control::feedback::Feedback;
 use crate::params::{Orbit, ParamError, SystemParams};
 use crate::solver::{
     integrate, Control, Events, ImplicitMethod, LinearAlgebra, Settings, SolverError, StopReason,
 };
 use thiserror::Error;
 
-/// The feedback law (23) as the brake force, with the nominal program of the same scenario:
-/// F = [F_n(t) - rho V(t)^2 / 2] + p_l (l - L(t)) + p_V (V_l - V(t)). The bracket converts the nominal
-/// model's generalized force F_n into the brake force of the mechanism (`validation/NOMINAL.md`, section
-/// 1). After the program's end its final values hold.
-pub struct Feedback<'p, 'a> {
-    /// The nominal program.
-    pub program: &'p NominalProgram<'a>,
-    /// Length gain p_l, N/m.
-    pub p_l: f64,
-    /// Rate gain p_V, N s/m.
-    pub p_v: f64,
-    /// Linear density, kg/m.
-    pub rho: f64,
-}
-
+/// The feedback law (23) ([`Feedback`]) as the mechanism's brake.
 impl Brake for Feedback<'_, '_> {
     fn force(&self, t: f64, l: f64, v: f64) -> f64 {
-        let p = self.program.at(t);
-        let (ln, vn) = if t >= self.program.t_end() {
-            (p.l(), 0.0)
-        } else {
-            (p.l(), p.v())
-        };
-        p.f_n - 0.5 * self.rho * vn * vn + self.p_l * (l - ln) + self.p_v * (v - vn)
+        Feedback::force(self, t, l, v)
     }
     fn gradient(&self, _t: f64, _l: f64, _v: f64) -> (f64, f64) {
         (self.p_l, self.p_v)
     }
-    /// The program's mode switches (where F_n may jump, e.g. the relay law 27) and its end (where the
-    /// program's rate is replaced by 0).
     fn breakpoints(&self) -> Vec<f64> {
-        let mut b: Vec<f64> = self.program.switches.iter().map(|s| s.t).collect();
-        b.push(self.program.t_end());
-        b
+        Feedback::breakpoints(self)
     }
 }
 
@@ -155,26 +131,6 @@ impl ChainMethod {
     /// ESDIRK34 with the sparse Jacobian is the choice for stiffer set-ups (much shorter first links,
     /// stiffer tethers, damped links).
     pub const DEFAULT: ChainMethod = ChainMethod::Explicit;
-
-    /// Parse the scenario's names: "esdirk34", "tr_bdf2", "bdf", "tsit45", "verlet" (at
-    /// [`Self::VERLET_FRACTION`]) with "sparse" or "dense" (used by the implicit methods only).
-    pub fn from_names(method: &str, linear: &str) -> Option<ChainMethod> {
-        let la = match linear {
-            "sparse" => LinearAlgebra::Sparse,
-            "dense" => LinearAlgebra::Dense,
-            _ => return None,
-        };
-        Some(match method {
-            "esdirk34" => ChainMethod::Implicit(ImplicitMethod::Esdirk34, la),
-            "tr_bdf2" => ChainMethod::Implicit(ImplicitMethod::TrBdf2, la),
-            "bdf" => ChainMethod::Implicit(ImplicitMethod::Bdf, la),
-            "tsit45" => ChainMethod::Explicit,
-            "verlet" => ChainMethod::Verlet {
-                fraction: Self::VERLET_FRACTION,
-            },
-            _ => return None,
-        })
-    }
 
     /// The method without its setting: [`Self::label`], except "Verlet" for every fraction.
     pub fn family(&self) -> String {

@@ -36,6 +36,7 @@
 
 use super::forces::{ChainModel, Mechanism};
 use super::idx_l;
+use crate::numerics::{hermite, Bracket, Illinois};
 use crate::solver::{Control, Events, Outcome, SolverError, StepView, StopReason};
 
 /// Settings of [`integrate_verlet`].
@@ -199,23 +200,6 @@ impl Stepper<'_, '_> {
     }
 }
 
-/// Cubic Hermite interpolation between (t0, y0, f0) and (t1, y1, f1) at tq.
-fn hermite(t0: f64, y0: &[f64], f0: &[f64], t1: f64, y1: &[f64], f1: &[f64], tq: f64) -> Vec<f64> {
-    let h = t1 - t0;
-    if h <= 0.0 {
-        return y1.to_vec();
-    }
-    let s = (tq - t0) / h;
-    let (s2, s3) = (s * s, s * s * s);
-    let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-    let h10 = s3 - 2.0 * s2 + s;
-    let h01 = -2.0 * s3 + 3.0 * s2;
-    let h11 = s3 - s2;
-    (0..y0.len())
-        .map(|i| h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i])
-        .collect()
-}
-
 /// Locate the sign change of root function `idx` within the step `(t, y, f, h)`: the fraction of the
 /// step, in (0, `b`], at which it first has the sign `gb` it has at fraction `b` (`ga` its value at the
 /// start), by the Illinois variant of regula falsi, to 1e-13 max(1, |t|) s.
@@ -230,38 +214,19 @@ fn locate<G: Fn(f64, &[f64], &mut [f64])>(
     let len = y.len();
     let (mut y1, mut f1) = (vec![0.0; len], vec![0.0; len]);
     let mut g = vec![0.0; nr];
-    let (mut a, mut ga, mut b, mut gb) = (0.0, ga, b, gb);
     let tol = 1e-13 * t.abs().max(1.0) / h;
-    let mut side = 0i8;
+    let mut it = Illinois::new(Bracket { a: 0.0, ga, b, gb });
     for _ in 0..200 {
-        if b - a <= tol {
+        let br = it.bracket();
+        if br.b - br.a <= tol {
             break;
         }
-        let mut s = b - gb * (b - a) / (gb - ga);
-        if !(s > a && s < b) {
-            s = 0.5 * (a + b);
-        }
+        let s = it.next_point();
         stepper.step(t, y, f, s * h, None, &mut y1, &mut f1);
         roots(t + s * h, &y1, &mut g);
-        let gs = g[idx];
-        if gs != 0.0 && (gs < 0.0) == (gb < 0.0) {
-            (b, gb) = (s, gs);
-            if side == 1 {
-                ga *= 0.5;
-            }
-            side = 1;
-        } else {
-            a = s;
-            if gs != 0.0 {
-                ga = gs;
-            }
-            if side == -1 {
-                gb *= 0.5;
-            }
-            side = -1;
-        }
+        it.update(s, g[idx]);
     }
-    b
+    it.bracket().b
 }
 
 fn changed(g0: f64, g1: f64) -> bool {
@@ -421,7 +386,11 @@ where
                         reason: format!("interpolation outside the step [{t}, {t1}]"),
                     });
                 }
-                Ok(hermite(t, yp, fp, t1, yn, fn_, tq))
+                {
+                    let mut out = vec![0.0; yp.len()];
+                    hermite(t, yp, fp, t1, yn, fn_, tq, &mut out);
+                    Ok(out)
+                }
             };
             let view = StepView::new(t, t1, yn, root, &interp);
             observer(&view)

@@ -1,17 +1,61 @@
-//! The feedback law (23) of the braking mechanism.
+//! The feedback law (23) of the braking mechanism, driven by a nominal program.
 
-/// Control force of the braking mechanism, eq. (23) (N):
-/// F = F_n + p_l (l - L(t)) + p_V (V_l - V(t)),
-/// with the nominal program's tension `f_n`, length `l_nom` (m) and rate `v_nom` (m/s) at the same time, the
-/// measured released length `l` and release rate `v_l`, and gains `p_l` (N/m) and `p_v` (N s/m).
-pub fn feedback_force(
-    f_n: f64,
-    l_nom: f64,
-    v_nom: f64,
-    l: f64,
-    v_l: f64,
-    p_l: f64,
-    p_v: f64,
-) -> f64 {
-    f_n + p_l * (l - l_nom) + p_v * (v_l - v_nom)
+use crate::control::program::NominalProgram;
+
+/// The feedback law (23) as the brake force of the mechanism, eq. (23) with the nominal program of the
+/// same scenario (N):
+///
+/// F = [F_n(t) - rho V(t)^2 / 2] + p_l (l - L(t)) + p_V (V_l - V(t)),
+///
+/// with the program's tension F_n, length L (m) and rate V (m/s) at time t, the released length `l` and
+/// release rate `v_l` of the mechanism, gains p_l (N/m) and p_V (N s/m). The bracket converts the nominal
+/// model's generalized force F_n into the brake force of the mechanism: F_n is the mean of the exit tension
+/// and the brake force, F_n = F + rho V^2/2 (`validation/NOMINAL.md`, section 1); the paper's (23) writes
+/// F_n, which is the same law when rho V^2/2 is negligible. After the program's end its final length and
+/// tension hold and its rate is 0.
+pub struct Feedback<'p, 'a> {
+    /// The nominal program.
+    pub program: &'p NominalProgram<'a>,
+    /// Length gain p_l, N/m.
+    pub p_l: f64,
+    /// Rate gain p_V, N s/m.
+    pub p_v: f64,
+    /// Linear density of the tether, kg/m.
+    pub rho: f64,
+}
+
+impl Feedback<'_, '_> {
+    /// The brake force F (N) at time `t` (s) for the released length `l` (m) and rate `v_l` (m/s).
+    pub fn force(&self, t: f64, l: f64, v_l: f64) -> f64 {
+        let p = self.program.at(t);
+        let vn = if t >= self.program.t_end() {
+            0.0
+        } else {
+            p.v()
+        };
+        law23(
+            p.f_n - 0.5 * self.rho * vn * vn,
+            p.l(),
+            vn,
+            l,
+            v_l,
+            self.p_l,
+            self.p_v,
+        )
+    }
+
+    /// The instants where the law's nominal inputs are not smooth (s): the program's switches (where F_n
+    /// may jump, e.g. the relay law 27) and its end (where the program's rate is replaced by 0).
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let mut b: Vec<f64> = self.program.switches.iter().map(|s| s.t).collect();
+        b.push(self.program.t_end());
+        b
+    }
+}
+
+/// Eq. (23) itself (N): F = F_0 + p_l (l - L) + p_V (V_l - V), with the nominal brake force `f0`, length
+/// `l_nom` (m) and rate `v_nom` (m/s), the released length `l` and rate `v_l`, and the gains `p_l` (N/m) and
+/// `p_v` (N s/m).
+pub fn law23(f0: f64, l_nom: f64, v_nom: f64, l: f64, v_l: f64, p_l: f64, p_v: f64) -> f64 {
+    f0 + p_l * (l - l_nom) + p_v * (v_l - v_nom)
 }

@@ -332,17 +332,9 @@ impl<'a> NominalProgram<'a> {
 }
 
 fn hermite(a: &Knot, b: &Knot, t: f64) -> [f64; STATE_LEN] {
-    let h = b.t - a.t;
-    if h <= 0.0 {
-        return b.y;
-    }
-    let s = (t - a.t) / h;
-    let (s2, s3) = (s * s, s * s * s);
-    let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-    let h10 = s3 - 2.0 * s2 + s;
-    let h01 = -2.0 * s3 + 3.0 * s2;
-    let h11 = s3 - s2;
-    std::array::from_fn(|i| h00 * a.y[i] + h10 * h * a.dy[i] + h01 * b.y[i] + h11 * h * b.dy[i])
+    let mut out = [0.0; STATE_LEN];
+    crate::numerics::hermite(a.t, &a.y, &a.dy, b.t, &b.y, &b.dy, t, &mut out);
+    out
 }
 
 /// Integrate a program without keeping it: convenience for callers that need only the end point.
@@ -354,4 +346,28 @@ pub fn end_point(
 ) -> Result<(ProgramPoint, ProgramEnd), NominalError> {
     let p = NominalProgram::build(model, law, s0, spec)?;
     Ok((p.last(), p.end))
+}
+
+/// A nominal deployment as typed values: the model, the tension law, the separation state, the program
+/// settings and the end length the deployment aims at. It is what a nominal scenario describes and what
+/// the chain model follows ([`crate::chain::case::ChainCase`]); [`Deployment::program`] builds its program.
+#[derive(Clone)]
+pub struct Deployment {
+    /// The model (20)-(22).
+    pub model: NominalModel,
+    /// The tension law.
+    pub law: std::sync::Arc<dyn TensionLaw>,
+    /// The state at the start `spec.t0`.
+    pub initial: NominalState,
+    /// Program settings (stop condition, start, latest end, tolerance).
+    pub spec: ProgramSpec,
+    /// End length the deployment aims at, m.
+    pub l_end: f64,
+}
+
+impl Deployment {
+    /// Build the nominal program ([`NominalProgram::build`]).
+    pub fn program(&self) -> Result<NominalProgram<'_>, NominalError> {
+        NominalProgram::build(&self.model, self.law.as_ref(), &self.initial, &self.spec)
+    }
 }

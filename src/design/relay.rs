@@ -363,30 +363,30 @@ impl RelayProblem {
                 ParamError::new("F_max range", hi, "the upper end has no solution either").into(),
             );
         }
-        let (mut a, mut b) = (lo, hi);
-        if self.solve_t_n(a).is_ok() {
-            return Ok(a);
+        if self.solve_t_n(lo).is_ok() {
+            return Ok(lo);
         }
-        while b - a > tol {
-            let m = 0.5 * (a + b);
-            if self.solve_t_n(m).is_ok() {
-                b = m;
-            } else {
-                a = m;
-            }
-        }
+        let (_, b) = crate::numerics::bisect(
+            lo,
+            hi,
+            |_| tol,
+            |m| Ok::<_, RelayError>(self.solve_t_n(m).is_ok()),
+        )?;
         Ok(b)
     }
 }
 
-/// Illinois method on [a, b] with g(a), g(b) of opposite signs (an infinite value counts as positive),
-/// until |g| <= `gtol` or the bracket is shorter than `xtol` (relative to max(1, |x|)).
+/// Illinois method ([`crate::numerics::Illinois`]) on [a, b] with g(a), g(b) of opposite signs (an
+/// infinite value counts as positive), until |g| <= `gtol` or the bracket is shorter than `xtol`
+/// (relative to max(1, |x|)), at most 200 evaluations. Returns the end state at the root (true), or, when
+/// the bracket collapses without |g| <= `gtol` (g jumps across zero), the evaluation with the smallest
+/// |g| (false) and the one with the smallest finite |g|.
 #[allow(clippy::too_many_arguments)]
 fn illinois<F>(
-    mut a: f64,
-    mut b: f64,
-    mut ga: f64,
-    mut gb: f64,
+    a: f64,
+    b: f64,
+    ga: f64,
+    gb: f64,
     xtol: f64,
     gtol: f64,
     f: &mut F,
@@ -394,20 +394,11 @@ fn illinois<F>(
 where
     F: FnMut(f64) -> Result<(f64, RelayEnd), RelayError>,
 {
-    let mut side = 0;
+    let mut it = crate::numerics::Illinois::new(crate::numerics::Bracket { a, ga, b, gb });
     let mut best: Option<(f64, RelayEnd)> = None;
     let mut best_finite: Option<(f64, RelayEnd)> = None;
     for _ in 0..200 {
-        let x = if ga.is_finite() && gb.is_finite() && gb != ga {
-            let x = b - gb * (b - a) / (gb - ga);
-            if x > a.min(b) && x < a.max(b) {
-                x
-            } else {
-                0.5 * (a + b)
-            }
-        } else {
-            0.5 * (a + b)
-        };
+        let x = it.next_point();
         let (gx, ex) = f(x)?;
         if best.as_ref().is_none_or(|(g, _)| gx.abs() < g.abs()) {
             best = Some((gx, ex));
@@ -418,24 +409,11 @@ where
         if gx.abs() <= gtol {
             return Ok((ex, true, None));
         }
-        if (b - a).abs() < xtol * x.abs().max(1.0) {
+        let br = it.bracket();
+        if (br.b - br.a).abs() < xtol * x.abs().max(1.0) {
             break;
         }
-        if (gx > 0.0) == (gb > 0.0) {
-            b = x;
-            gb = gx;
-            if side == 1 {
-                ga *= 0.5;
-            }
-            side = 1;
-        } else {
-            a = x;
-            ga = gx;
-            if side == -1 {
-                gb *= 0.5;
-            }
-            side = -1;
-        }
+        it.update(x, gx);
     }
     // the bracket collapsed without |g| <= gtol: g jumps across zero (a discontinuity)
     let (_, e) = best.expect("at least one iteration");

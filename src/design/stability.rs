@@ -165,6 +165,13 @@ pub fn inplane_polynomial(model: &NominalModel, law: &EndStateLaw) -> [f64; 5] {
 /// ~1e-15; near a double real root it grows to ~sqrt(eps) ~ 1e-8, still below.
 pub const CLASS_TOL: f64 = 1e-6;
 
+/// Relative width to which [`a_star`] bisects (1e-10 of max(1, |a|)): far below any use of a*, well above
+/// the round-off of the eigenvalue test near the boundary.
+pub const A_STAR_XTOL: f64 = 1e-10;
+
+/// Relative width to which [`b_star`] bisects (1e-9 of max(1, b)).
+pub const B_STAR_XTOL: f64 = 1e-9;
+
 /// Are all eigenvalues purely imaginary?
 pub fn all_imaginary(ev: &[Complex<f64>]) -> bool {
     ev.iter().all(|l| l.re.abs() <= CLASS_TOL)
@@ -242,14 +249,7 @@ pub fn a_star(
             why: "the b = 0 eigenvalues do not change from non-imaginary to imaginary there".into(),
         });
     }
-    while hi - lo > 1e-10 * hi.abs().max(1.0) {
-        let m = 0.5 * (lo + hi);
-        if test(m)? {
-            hi = m;
-        } else {
-            lo = m;
-        }
-    }
+    let (lo, hi) = crate::numerics::bisect(lo, hi, |hi| A_STAR_XTOL * hi.abs().max(1.0), test)?;
     Ok(0.5 * (lo + hi))
 }
 
@@ -267,7 +267,7 @@ pub fn b_star(
         let law = EndStateLaw::new(model, a, b, l_end, ve)?;
         Ok(real_negative_count(&eigenvalues(model, &law, eq)))
     };
-    let (mut lo, mut hi) = (1e-9, 1000.0);
+    let (lo, mut hi) = (1e-9, 1000.0);
     while count(hi)? < 2 && hi < 1e8 {
         hi *= 10.0;
     }
@@ -279,14 +279,12 @@ pub fn b_star(
             why: format!("the number of real negative eigenvalues does not rise to two (a = {a}; is a > a*?)"),
         });
     }
-    while hi - lo > 1e-9 * hi.max(1.0) {
-        let m = 0.5 * (lo + hi);
-        if count(m)? >= 2 {
-            hi = m;
-        } else {
-            lo = m;
-        }
-    }
+    let (lo, hi) = crate::numerics::bisect(
+        lo,
+        hi,
+        |hi| B_STAR_XTOL * hi.max(1.0),
+        |b| Ok::<_, StabilityError>(count(b)? >= 2),
+    )?;
     Ok(0.5 * (lo + hi))
 }
 

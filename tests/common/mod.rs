@@ -146,3 +146,59 @@ pub fn chain_direction(nn: usize, dir: usize) -> Vec<f64> {
         })
         .collect()
 }
+
+/// The path of a paper case, `paper-cases/<name>` (e.g. "law24_fig2.toml").
+pub fn case_path(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("paper-cases")
+        .join(name)
+}
+
+/// A paper case, loaded (not yet validated).
+pub fn scenario(name: &str) -> tether_deploy::scenario::Scenario {
+    tether_deploy::scenario::Scenario::load(&case_path(name))
+        .unwrap_or_else(|e| panic!("paper case {name}: {e}"))
+}
+
+/// A nominal paper case, validated.
+pub fn nominal(name: &str) -> tether_deploy::scenario::NominalScenario {
+    scenario(name)
+        .nominal()
+        .unwrap_or_else(|e| panic!("paper case {name}: {e}"))
+}
+
+/// A chain paper case, validated.
+pub fn chain(name: &str) -> tether_deploy::scenario::ChainScenario {
+    scenario(name)
+        .chain()
+        .unwrap_or_else(|e| panic!("paper case {name}: {e}"))
+}
+
+/// The paper's value of `quantity` in a scenario's `[[paper]]` table.
+pub fn paper_value(
+    sc: &tether_deploy::scenario::Scenario,
+    quantity: tether_deploy::scenario::Quantity,
+) -> tether_deploy::scenario::PaperValue {
+    sc.file
+        .paper
+        .iter()
+        .find(|p| p.quantity == quantity)
+        .cloned()
+        .unwrap_or_else(|| panic!("{}: no [[paper]] entry for {}", sc.path, quantity.name()))
+}
+
+/// Our quantities of a chain paper case (the run as written and the one with ideal separation), as
+/// `reproduce` computes them.
+pub fn chain_quantities(
+    cs: &tether_deploy::scenario::ChainScenario,
+) -> std::collections::BTreeMap<tether_deploy::scenario::Quantity, f64> {
+    use tether_deploy::app::chain::{chain_quantities, measures};
+    let case = &cs.case;
+    let (prog, run) = case.run(|_, _| {}).unwrap();
+    let mut ideal = case.clone();
+    ideal.separation = case.ideal_separation();
+    let (_, irun) = ideal.run(|_, _| {}).unwrap();
+    let (ei, si) = measures(&ideal.spec, &prog, &irun);
+    let (ep, sp) = measures(&case.spec, &prog, &run);
+    chain_quantities((&ei, &si), (&ep, &sp))
+}

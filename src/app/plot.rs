@@ -19,7 +19,7 @@
 //! plotters (process-wide, as family `"sans-serif"`) the first time a figure is rendered.
 //!
 //! ```no_run
-//! use tether_deploy::plots::{render, Dash, Figure, Series};
+//! use tether_deploy::app::plot::{render, Dash, Figure, Series};
 //!
 //! let t: Vec<f64> = (0..200).map(|i| i as f64 * 0.1).collect();
 //! let fig = Figure::new("Tether length", "t, s", "L, m")
@@ -41,7 +41,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// The bundled DejaVu Sans font (see `assets/fonts/LICENSE-DejaVu.txt`).
-static FONT_BYTES: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// Font family name under which the bundled font is registered with plotters.
 const FONT_FAMILY: &str = "sans-serif";

@@ -8,49 +8,12 @@
 //! threads.
 
 use super::{run_all, Outcome, StudyError, Variant};
+use crate::chain::case::ChainCase;
 use crate::params::ParamError;
-use crate::scenario::ChainScenario;
+use crate::scenario::schema::Distribution;
+pub use crate::scenario::MonteCarloSpec;
 use rand::SeedableRng;
-use rand_distr::{Distribution, Normal, Uniform};
-
-/// Shape of the three error distributions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Spread {
-    /// Normal, the spread is the standard deviation (the speed is redrawn until positive).
-    Normal,
-    /// Uniform, the spread is the half-width.
-    Uniform,
-}
-
-/// The Monte Carlo settings of a scenario, validated, SI except the angles (deg).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MonteCarloSpec {
-    /// Number of runs.
-    pub runs: usize,
-    /// Seed of the generator.
-    pub seed: u64,
-    /// Distribution shape.
-    pub spread: Spread,
-    /// Spread of the separation speed about the scenario's, m/s.
-    pub v0_spread: f64,
-    /// Spread of the in-plane direction error about the scenario's, deg.
-    pub d_theta_spread_deg: f64,
-    /// Spread of the out-of-plane direction error about the scenario's, deg.
-    pub d_beta_spread_deg: f64,
-}
-
-impl MonteCarloSpec {
-    /// Check the ranges (runs >= 1, spreads >= 0 and finite).
-    pub fn validate(&self) -> Result<(), ParamError> {
-        if self.runs == 0 {
-            return Err(ParamError::new("monte_carlo.runs", 0.0, "must be >= 1"));
-        }
-        crate::params::non_negative("monte_carlo.V0_spread_m_per_s", self.v0_spread)?;
-        crate::params::non_negative("monte_carlo.d_theta_spread_deg", self.d_theta_spread_deg)?;
-        crate::params::non_negative("monte_carlo.d_beta_spread_deg", self.d_beta_spread_deg)?;
-        Ok(())
-    }
-}
+use rand_distr::{Distribution as _, Normal, Uniform};
 
 /// The samples (speed m/s, in-plane error deg, out-of-plane error deg) about the centre `(v0, a, b)`.
 pub fn samples(
@@ -60,11 +23,11 @@ pub fn samples(
     spec.validate()?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(spec.seed);
     let unit: Box<dyn Fn(&mut rand_chacha::ChaCha8Rng) -> f64> = match spec.spread {
-        Spread::Normal => {
+        Distribution::Normal => {
             let d = Normal::new(0.0, 1.0).expect("unit normal");
             Box::new(move |r| d.sample(r))
         }
-        Spread::Uniform => {
+        Distribution::Uniform => {
             let d = Uniform::new_inclusive(-1.0, 1.0).expect("unit interval");
             Box::new(move |r| d.sample(r))
         }
@@ -137,7 +100,7 @@ pub const REPORTED: [(&str, &str); 3] = [
 /// Draw the samples about the nominal separation (the scenario's speed, no direction error) and run them
 /// (in parallel).
 pub fn monte_carlo(
-    base: &ChainScenario,
+    base: &ChainCase,
     spec: &MonteCarloSpec,
     done: &(dyn Fn() + Sync),
 ) -> Result<MonteCarlo, StudyError> {

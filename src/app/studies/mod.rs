@@ -1,23 +1,22 @@
-//! Studies on the distributed model (issue 6): convergence in the number of points, work-precision of the
+//! Studies on the distributed model: convergence in the number of points, work-precision of the
 //! integration methods, one-parameter sweeps and Monte Carlo of the separation errors.
 //!
-//! Every study runs variants of one chain scenario ([`ChainScenario`]): [`Variant`] changes one input
+//! Every study runs variants of one chain case ([`ChainCase`]): [`Variant`] changes one input
 //! (segment length, mechanism inertia, separation speed or direction, method and tolerance) and
 //! [`run_case`] runs it and reduces the run to the paper's error measures ([`Outcome`]). Studies run their
 //! variants in parallel with rayon; the result of each variant depends only on its inputs, so results are
 //! identical on one thread or many.
 
-pub mod commands;
 pub mod convergence;
 pub mod monte_carlo;
 pub mod sweep;
 pub mod work_precision;
 
-use crate::chain::output::{end_body_relative, errors, run_chain_with, ChainErrors};
-use crate::chain::simulate::{ChainMethod, ChainRun, ChainSpec, Separation};
+use crate::chain::case::ChainCase;
+use crate::chain::measures::{end_body_relative, errors, swing, ChainErrors, Swing};
+use crate::chain::simulate::{ChainMethod, ChainSpec, Separation};
 use crate::chain::ChainParams;
 use crate::params::ParamError;
-use crate::scenario::ChainScenario;
 use thiserror::Error;
 
 /// Failure of a study.
@@ -85,12 +84,12 @@ impl Variant {
     }
 
     /// The chain settings and separation of the scenario with this change, validated.
-    pub fn apply(&self, base: &ChainScenario) -> Result<(ChainSpec, Separation), ParamError> {
+    pub fn apply(&self, base: &ChainCase) -> Result<(ChainSpec, Separation), ParamError> {
         let mut spec = base.spec.clone();
         let mut sep = base.separation;
-        let l_end = base.nominal.l_end;
-        let theta0 = base.nominal.initial.theta;
-        let beta0 = base.nominal.initial.beta;
+        let l_end = base.deployment.l_end;
+        let theta0 = base.deployment.initial.theta;
+        let beta0 = base.deployment.initial.beta;
         match *self {
             Variant::Base => {}
             Variant::Segment(seg) => {
@@ -136,44 +135,6 @@ impl Variant {
     }
 }
 
-/// Libration amplitudes of the deployed tether at the end of a run, rad: the direction of body 2 seen from
-/// body 1 gives the angles theta (in-plane, from the local vertical) and beta (out of plane), and the
-/// small-oscillation frequencies sqrt(3) Omega and 2 Omega of the nominal model turn angle and rate into
-/// an amplitude, A = sqrt(angle^2 + (rate / frequency)^2).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Swing {
-    /// In-plane amplitude, rad.
-    pub in_plane_rad: f64,
-    /// Out-of-plane amplitude, rad.
-    pub out_of_plane_rad: f64,
-}
-
-/// The angles (theta, beta) of the tether direction (from body 2 toward body 1) in orbital axes.
-fn tether_angles(r21: [f64; 3]) -> (f64, f64) {
-    let n = (r21[0].powi(2) + r21[1].powi(2) + r21[2].powi(2)).sqrt();
-    let e = [-r21[0] / n, -r21[1] / n, -r21[2] / n];
-    (e[1].clamp(-1.0, 1.0).asin(), e[2].atan2(e[0]))
-}
-
-/// The swing amplitudes from the last two samples of a run (rates by a backward difference over the
-/// output interval).
-pub fn swing(run: &ChainRun, omega: f64) -> Swing {
-    let s = &run.samples;
-    let (a, b) = (&s[s.len().saturating_sub(2)], &s[s.len() - 1]);
-    let (ta, ba) = tether_angles(end_body_relative(a));
-    let (tb, bb) = tether_angles(end_body_relative(b));
-    let dt = b.t - a.t;
-    let (rt, rb) = if dt > 0.0 {
-        ((tb - ta) / dt, (bb - ba) / dt)
-    } else {
-        (0.0, 0.0)
-    };
-    Swing {
-        in_plane_rad: (tb * tb + (rt / (3f64.sqrt() * omega)).powi(2)).sqrt(),
-        out_of_plane_rad: (bb * bb + (rb / (2.0 * omega)).powi(2)).sqrt(),
-    }
-}
-
 /// What a study keeps of one run.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Outcome {
@@ -198,14 +159,15 @@ pub struct Outcome {
 /// Run one variant of a scenario and reduce it to an [`Outcome`]; `keep_track` keeps the end body's
 /// relative trajectory at the output times.
 pub fn run_case(
-    base: &ChainScenario,
+    base: &ChainCase,
     variant: &Variant,
     keep_track: bool,
 ) -> Result<Outcome, StudyError> {
     let (spec, sep) = variant.apply(base)?;
     let t0 = std::time::Instant::now();
-    let (prog, run) =
-        run_chain_with(base, &spec, &sep, |_, _| {}).map_err(|e| StudyError::Run {
+    let (prog, run) = base
+        .run_with(&spec, &sep, |_, _| {})
+        .map_err(|e| StudyError::Run {
             variant: variant.label(),
             message: e.to_string(),
         })?;
@@ -237,7 +199,7 @@ pub fn run_case(
 
 /// Run many variants in parallel (rayon), in order, calling `done()` after each finishes.
 pub fn run_all(
-    base: &ChainScenario,
+    base: &ChainCase,
     variants: &[Variant],
     keep_track: bool,
     done: &(dyn Fn() + Sync),
@@ -266,31 +228,76 @@ pub fn progress_bar(n: usize, what: &str) -> indicatif::ProgressBar {
     bar
 }
 
-/// Quantities of an [`Outcome`] that the studies tabulate and plot, with their names and units.
-pub const MEASURES: [(&str, &str); 7] = [
-    ("final_length_error_m", "m"),
-    ("final_rate_error_m_per_s", "m/s"),
-    ("max_length_error_m", "m"),
-    ("max_rate_error_m_per_s", "m/s"),
-    ("end_body_offset_m", "m"),
-    ("swing_in_plane_deg", "deg"),
-    ("max_cm_altitude_deviation_m", "m"),
-];
+/// A measure of an [`Outcome`] that the studies tabulate and plot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measure {
+    /// Final l - L, m.
+    FinalLengthError,
+    /// Final V_l - V, m/s.
+    FinalRateError,
+    /// max |l - L|, m.
+    MaxLengthError,
+    /// max |V_l - V|, m/s.
+    MaxRateError,
+    /// End body offset from its nominal position, m.
+    EndBodyOffset,
+    /// Final in-plane swing amplitude, deg.
+    SwingInPlane,
+    /// Final out-of-plane swing amplitude, deg.
+    SwingOutOfPlane,
+    /// max centre of mass altitude deviation, m.
+    MaxCmAltitudeDeviation,
+}
+
+impl Measure {
+    /// The measures the convergence and sweep studies tabulate and plot, in order.
+    pub const STUDIED: [Measure; 7] = [
+        Measure::FinalLengthError,
+        Measure::FinalRateError,
+        Measure::MaxLengthError,
+        Measure::MaxRateError,
+        Measure::EndBodyOffset,
+        Measure::SwingInPlane,
+        Measure::MaxCmAltitudeDeviation,
+    ];
+
+    /// Column name with unit, e.g. `max_length_error_m`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Measure::FinalLengthError => "final_length_error_m",
+            Measure::FinalRateError => "final_rate_error_m_per_s",
+            Measure::MaxLengthError => "max_length_error_m",
+            Measure::MaxRateError => "max_rate_error_m_per_s",
+            Measure::EndBodyOffset => "end_body_offset_m",
+            Measure::SwingInPlane => "swing_in_plane_deg",
+            Measure::SwingOutOfPlane => "swing_out_of_plane_deg",
+            Measure::MaxCmAltitudeDeviation => "max_cm_altitude_deviation_m",
+        }
+    }
+
+    /// The unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Measure::FinalRateError | Measure::MaxRateError => "m/s",
+            Measure::SwingInPlane | Measure::SwingOutOfPlane => "deg",
+            _ => "m",
+        }
+    }
+}
 
 impl Outcome {
-    /// The value of one of [`MEASURES`].
-    pub fn measure(&self, name: &str) -> f64 {
+    /// The value of a measure.
+    pub fn measure(&self, m: Measure) -> f64 {
         let e = &self.errors;
-        match name {
-            "final_length_error_m" => e.final_length_error_m,
-            "final_rate_error_m_per_s" => e.final_rate_error_m_per_s,
-            "max_length_error_m" => e.max_length_error_m,
-            "max_rate_error_m_per_s" => e.max_rate_error_m_per_s,
-            "end_body_offset_m" => e.end_body_offset_m,
-            "swing_in_plane_deg" => self.swing.in_plane_rad.to_degrees(),
-            "swing_out_of_plane_deg" => self.swing.out_of_plane_rad.to_degrees(),
-            "max_cm_altitude_deviation_m" => e.max_cm_altitude_deviation_m,
-            _ => f64::NAN,
+        match m {
+            Measure::FinalLengthError => e.final_length_error_m,
+            Measure::FinalRateError => e.final_rate_error_m_per_s,
+            Measure::MaxLengthError => e.max_length_error_m,
+            Measure::MaxRateError => e.max_rate_error_m_per_s,
+            Measure::EndBodyOffset => e.end_body_offset_m,
+            Measure::SwingInPlane => self.swing.in_plane_rad.to_degrees(),
+            Measure::SwingOutOfPlane => self.swing.out_of_plane_rad.to_degrees(),
+            Measure::MaxCmAltitudeDeviation => e.max_cm_altitude_deviation_m,
         }
     }
 }

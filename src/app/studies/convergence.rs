@@ -6,8 +6,8 @@
 //! [`richardson`] uses the three finest lengths of the study (they must form a geometric sequence);
 //! when the differences change sign the measure is not yet in its asymptotic range and no rate is given.
 
-use super::{run_all, Outcome, StudyError, Variant, MEASURES};
-use crate::scenario::ChainScenario;
+use super::{run_all, Measure, Outcome, StudyError, Variant};
+use crate::chain::case::ChainCase;
 
 /// The observed order and extrapolated limit of one measure.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -56,14 +56,14 @@ pub struct Convergence {
     pub segments: Vec<f64>,
     /// One outcome per segment length.
     pub outcomes: Vec<Outcome>,
-    /// Per measure of [`MEASURES`]: its extrapolation from the three finest lengths.
+    /// Per measure of [`Measure::STUDIED`] (by name): its extrapolation from the three finest lengths.
     pub fits: Vec<(String, Extrapolation)>,
 }
 
 /// Run the scenario at each segment length (in parallel) and extrapolate. The three finest lengths must
 /// form a geometric sequence (e.g. 1, 0.5, 0.25 km).
 pub fn convergence(
-    base: &ChainScenario,
+    base: &ChainCase,
     segments: &[f64],
     done: &(dyn Fn() + Sync),
 ) -> Result<Convergence, StudyError> {
@@ -90,15 +90,15 @@ pub fn convergence(
     }
     let variants: Vec<Variant> = sorted.iter().map(|&s| Variant::Segment(s)).collect();
     let outcomes = run_all(base, &variants, false, done)?;
-    let fits = MEASURES
+    let fits = Measure::STUDIED
         .iter()
-        .map(|(name, _)| {
+        .map(|&m| {
             let q = [
-                outcomes[k - 1].measure(name),
-                outcomes[k - 2].measure(name),
-                outcomes[k - 3].measure(name),
+                outcomes[k - 1].measure(m),
+                outcomes[k - 2].measure(m),
+                outcomes[k - 3].measure(m),
             ];
-            (name.to_string(), richardson(q, r))
+            (m.name().to_string(), richardson(q, r))
         })
         .collect();
     Ok(Convergence {

@@ -7,8 +7,8 @@
 //! after the other (never in parallel), so that their times are comparable.
 
 use super::{run_case, Outcome, StudyError, Variant};
+use crate::chain::case::ChainCase;
 use crate::chain::simulate::ChainMethod;
-use crate::scenario::ChainScenario;
 
 /// One point of the work-precision diagram.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -52,7 +52,7 @@ pub fn track_difference(a: &[(f64, [f64; 3])], b: &[(f64, [f64; 3])]) -> f64 {
 /// turn (the rtol is ignored by the Verlet method); `done()` after each run. A failed run is kept as a
 /// point with infinite error and its reason.
 pub fn work_precision(
-    base: &ChainScenario,
+    base: &ChainCase,
     runs: &[(ChainMethod, f64)],
     reference: (ChainMethod, f64),
     done: &dyn Fn(),

@@ -1,8 +1,11 @@
 //! The paper's figures, drawn from computed results (this module never calls a solver).
 
-use crate::cases::{body_positions, NominalResult};
+use crate::app::nominal::{body_positions, NominalResult};
+use crate::app::plot::{contour_lines, format_number, join_polylines};
+use crate::app::plot::{render, render_grid, Dash, Figure, LegendPos, PlotError, Series};
+use crate::app::studies::Measure;
 use crate::control::program::NominalProgram;
-use crate::plots::{render, render_grid, Dash, Figure, LegendPos, PlotError, Series};
+use crate::design::tuning::{Constraint, GridResult, Outcome as ProgramOutcome};
 use std::path::Path;
 
 fn trajectory(p: &NominalProgram<'_>, body: usize, n: usize) -> Vec<(f64, f64)> {
@@ -61,7 +64,7 @@ pub fn fig2(r: &NominalResult<'_>, path: &Path) -> Result<(), PlotError> {
 }
 
 /// Fig. 3: v_e / m2 versus L for the models of the paper.
-pub fn fig3(curves: &[crate::cases::Curve], path: &Path) -> Result<(), PlotError> {
+pub fn fig3(curves: &[crate::app::nominal::Curve], path: &Path) -> Result<(), PlotError> {
     let dashes = [Dash::Dotted, Dash::Dashed, Dash::Solid, Dash::DashDot];
     let mut fig = Figure::new(
         "Fig. 3: v_e / m2 versus tether length",
@@ -233,7 +236,7 @@ pub fn fig5(
     perturbed_label: &str,
     path: &Path,
 ) -> Result<(), PlotError> {
-    use crate::chain::output::{end_body_relative, nominal_end_body_relative};
+    use crate::chain::measures::{end_body_relative, nominal_end_body_relative};
     let n = 2000;
     let nominal: Vec<(f64, f64)> = (0..=n)
         .map(|i| {
@@ -304,15 +307,15 @@ const PALETTE: [(u8, u8, u8); 6] = [
 /// Convergence in the segment length: each measure against the segment length (km), one series per
 /// case, with each case's Richardson limit as a dashed line (`validation/` convergence study).
 pub fn convergence(
-    cases: &[(String, &crate::studies::convergence::Convergence)],
+    cases: &[(String, &crate::app::studies::convergence::Convergence)],
     path: &Path,
 ) -> Result<(), PlotError> {
-    use crate::plots::MarkerShape;
+    use crate::app::plot::MarkerShape;
     let panels = [
-        ("max_length_error_m", "max |l - L|, m"),
-        ("end_body_offset_m", "end point offset from nominal, m"),
-        ("final_length_error_m", "final l - L, m"),
-        ("swing_in_plane_deg", "final in-plane swing amplitude, deg"),
+        (Measure::MaxLengthError, "max |l - L|, m"),
+        (Measure::EndBodyOffset, "end point offset from nominal, m"),
+        (Measure::FinalLengthError, "final l - L, m"),
+        (Measure::SwingInPlane, "final in-plane swing amplitude, deg"),
     ];
     let figs: Vec<Figure> = panels
         .iter()
@@ -329,9 +332,13 @@ pub fn convergence(
                     .segments
                     .iter()
                     .zip(&c.outcomes)
-                    .map(|(s, o)| (s * 1e-3, o.measure(name)))
+                    .map(|(s, o)| (s * 1e-3, o.measure(*name)))
                     .collect();
-                let fit = c.fits.iter().find(|(n, _)| n == name).map(|(_, e)| *e);
+                let fit = c
+                    .fits
+                    .iter()
+                    .find(|(n, _)| n == name.name())
+                    .map(|(_, e)| *e);
                 let rate = fit
                     .and_then(|e| e.rate)
                     .map_or("no rate".to_string(), |p| format!("p = {p:.2}"));
@@ -362,10 +369,10 @@ pub fn convergence(
 /// they stop falling (a floor of the reference, not of the method).
 pub fn work_precision(
     title: &str,
-    points: &[crate::studies::work_precision::WorkPoint],
+    points: &[crate::app::studies::work_precision::WorkPoint],
     path: &Path,
 ) -> Result<(), PlotError> {
-    use crate::plots::MarkerShape;
+    use crate::app::plot::MarkerShape;
     let shapes = [
         MarkerShape::Circle,
         MarkerShape::Square,
@@ -411,15 +418,15 @@ pub fn work_precision(
 /// One-parameter sweeps: four measures against the swept parameter, one series per case.
 pub fn sweep(
     x_label: &str,
-    cases: &[crate::studies::sweep::SweepCase],
+    cases: &[crate::app::studies::sweep::SweepCase],
     path: &Path,
 ) -> Result<(), PlotError> {
-    use crate::plots::MarkerShape;
+    use crate::app::plot::MarkerShape;
     let panels = [
-        ("final_length_error_m", "final l - L, m"),
-        ("max_length_error_m", "max |l - L|, m"),
-        ("end_body_offset_m", "end point offset from nominal, m"),
-        ("swing_in_plane_deg", "final in-plane swing amplitude, deg"),
+        (Measure::FinalLengthError, "final l - L, m"),
+        (Measure::MaxLengthError, "max |l - L|, m"),
+        (Measure::EndBodyOffset, "end point offset from nominal, m"),
+        (Measure::SwingInPlane, "final in-plane swing amplitude, deg"),
     ];
     let figs: Vec<Figure> = panels
         .iter()
@@ -430,7 +437,7 @@ pub fn sweep(
                 let pts: Vec<(f64, f64)> = xs
                     .iter()
                     .zip(os)
-                    .map(|(x, o)| (*x, o.measure(name)))
+                    .map(|(x, o)| (*x, o.measure(*name)))
                     .collect();
                 f = f.series(
                     Series::new(case.clone(), pts)
@@ -475,10 +482,10 @@ fn histogram_outline(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
 /// percentiles marked.
 pub fn monte_carlo(
     title: &str,
-    mc: &crate::studies::monte_carlo::MonteCarlo,
+    mc: &crate::app::studies::monte_carlo::MonteCarlo,
     path: &Path,
 ) -> Result<(), PlotError> {
-    use crate::studies::monte_carlo::{percentile, reported, REPORTED};
+    use crate::app::studies::monte_carlo::{percentile, reported, REPORTED};
     let rows: Vec<[f64; 3]> = mc.outcomes.iter().map(reported).collect();
     let bins = (rows.len() as f64).sqrt().ceil().clamp(5.0, 40.0) as usize;
     let figs: Vec<Figure> = REPORTED
@@ -503,7 +510,10 @@ pub fn monte_carlo(
                 let x = percentile(&v, q);
                 f = f.series(
                     Series::new(
-                        format!("{q:.0} % percentile: {}", crate::plots::format_number(x, 3)),
+                        format!(
+                            "{q:.0} % percentile: {}",
+                            crate::app::plot::format_number(x, 3)
+                        ),
                         [(x, 0.0), (x, 1.05 * top)],
                     )
                     .color(200, 0, 0)
@@ -514,4 +524,221 @@ pub fn monte_carlo(
         })
         .collect();
     render_grid(&figs, 3, path, (1800, 600))
+}
+
+/// "Nice" contour levels: about `n` round values strictly inside (lo, hi).
+fn nice_levels(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Vec::new();
+    }
+    let raw = (hi - lo) / n.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let mut v = (lo / step).floor() * step + step;
+    let mut out = Vec::new();
+    while v < hi && out.len() < 100 {
+        if v > lo {
+            out.push(v);
+        }
+        v += step;
+    }
+    out
+}
+
+/// Colour ramp for iso-lines: viridis from dark purple (small) to yellow-green (large), without its
+/// palest end (hard to see on white).
+fn ramp(s: f64) -> (u8, u8, u8) {
+    let stops = [
+        (0.0, (68.0, 1.0, 84.0)),
+        (0.25, (59.0, 82.0, 139.0)),
+        (0.5, (33.0, 145.0, 140.0)),
+        (0.75, (94.0, 201.0, 98.0)),
+        (1.0, (170.0, 205.0, 30.0)),
+    ];
+    let s = s.clamp(0.0, 1.0);
+    for w in stops.windows(2) {
+        let ((s0, c0), (s1, c1)) = (w[0], w[1]);
+        if s <= s1 {
+            let f = (s - s0) / (s1 - s0);
+            let mix = |a: f64, b: f64| (a + f * (b - a)).round() as u8;
+            return (mix(c0.0, c1.0), mix(c0.1, c1.1), mix(c0.2, c1.2));
+        }
+    }
+    (170, 205, 30)
+}
+
+/// Contour figure of a grid: iso-lines of the criterion (marching squares, [`contour_lines`]; drawn wherever
+/// the program stopped, feasible or not), the boundary of each constraint (zero iso-line of its margin),
+/// the boundary of the feasible region (zero iso-line of the smallest scaled margin, the programs that did
+/// not stop counting as infeasible; a wide grey band under the constraint lines, so that it shows which
+/// constraint bounds the region where), the feasible grid points (plus signs), the grid's box, and
+/// `optimum` = (a, b) as a marker. Axes "a (dimensionless)" and "b (dimensionless)"; the horizontal axis is
+/// extended past the grid to make room for the legend. Written as PNG at `path`.
+pub fn tune_contour(grid: &GridResult, optimum: (f64, f64), path: &Path) -> Result<(), PlotError> {
+    let (a_lo, a_hi) = (grid.a[0], grid.a[grid.a.len() - 1]);
+    let (b_lo, b_hi) = (grid.b[0], grid.b[grid.b.len() - 1]);
+    let z = grid.criterion_field();
+    let finite: Vec<f64> = z
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
+    let mut fig = Figure::new(
+        format!(
+            "Law (24): {} ({}) over (a, b), V0 = {} m/s",
+            grid.criterion_name,
+            grid.criterion_unit,
+            format_number(grid.v0, 4)
+        ),
+        "a (dimensionless)",
+        "b (dimensionless)",
+    )
+    .size(1300, 900)
+    .x_range(a_lo, a_hi + 0.36 * (a_hi - a_lo))
+    .y_range(b_lo, b_hi)
+    .legend(LegendPos::UpperRight);
+    // iso-lines of the criterion
+    if let (Some(lo), Some(hi)) = (
+        finite.iter().copied().reduce(f64::min),
+        finite.iter().copied().reduce(f64::max),
+    ) {
+        let levels = nice_levels(lo, hi, 10);
+        let nl = levels.len().max(2) - 1;
+        for (k, (level, lines)) in contour_lines(&grid.a, &grid.b, &z, &levels)
+            .into_iter()
+            .enumerate()
+        {
+            if lines.is_empty() {
+                continue;
+            }
+            let (r, g, b) = ramp(k as f64 / nl as f64);
+            let label = format!(
+                "{} = {} {}",
+                if grid.criterion_unit == "s" { "T" } else { "J" },
+                format_number(level, 5),
+                grid.criterion_unit
+            );
+            fig = fig.series(
+                Series::new(label, join_polylines(&lines))
+                    .color(r, g, b)
+                    .width(2),
+            );
+        }
+    }
+    // boundary of the feasible region: zero iso-line of the smallest scaled margin (-1 where the program
+    // did not stop)
+    let scale: Vec<(Constraint, f64)> = grid
+        .limits
+        .iter()
+        .map(|(c, v)| (*c, if *v > 0.0 { *v } else { grid.v0 }))
+        .collect();
+    let feas = grid.field(|e| match e.outcome {
+        ProgramOutcome::Stopped => e
+            .margins
+            .iter()
+            .map(|m| {
+                let s = scale
+                    .iter()
+                    .find(|(c, _)| *c == m.constraint)
+                    .map_or(1.0, |(_, s)| *s);
+                (m.margin / s).clamp(-1.0, 1.0)
+            })
+            .fold(1.0, f64::min),
+        _ => -1.0,
+    });
+    let lines: Vec<Vec<(f64, f64)>> = contour_lines(&grid.a, &grid.b, &feas, &[0.0])
+        .into_iter()
+        .flat_map(|(_, l)| l)
+        .collect();
+    if !lines.is_empty() {
+        fig = fig.series(
+            Series::new("feasible region boundary", join_polylines(&lines))
+                .color(175, 175, 175)
+                .width(9),
+        );
+    }
+    // the grid's box (no legend entry) and the feasible grid points (small black plus signs)
+    fig = fig.series(
+        Series::new(
+            "",
+            [
+                (a_lo, b_lo),
+                (a_hi, b_lo),
+                (a_hi, b_hi),
+                (a_lo, b_hi),
+                (a_lo, b_lo),
+            ],
+        )
+        .color(120, 120, 120)
+        .width(1),
+    );
+    let (da, db) = grid.cell();
+    let (ha, hb) = (0.16 * da, 0.16 * db);
+    let mut plus = Vec::new();
+    for e in grid.evals.iter().filter(|e| e.feasible()) {
+        if !plus.is_empty() {
+            plus.push((f64::NAN, f64::NAN));
+        }
+        plus.extend([(e.a - ha, e.b), (e.a + ha, e.b)]);
+        plus.push((f64::NAN, f64::NAN));
+        plus.extend([(e.a, e.b - hb), (e.a, e.b + hb)]);
+    }
+    if !plus.is_empty() {
+        fig = fig.series(
+            Series::new("feasible grid point", plus)
+                .color(0, 0, 0)
+                .width(1),
+        );
+    }
+    // constraint boundaries
+    let styles = [
+        (Constraint::VMin, (214, 39, 40), Dash::Dashed),
+        (Constraint::VMax, (255, 127, 14), Dash::Dashed),
+        (Constraint::FMax, (140, 86, 75), Dash::DashDot),
+        (Constraint::NoRetraction, (227, 119, 194), Dash::Dotted),
+    ];
+    for (c, (r, g, b), dash) in styles {
+        let Some(field) = grid.margin_field(c) else {
+            continue;
+        };
+        let lines = contour_lines(&grid.a, &grid.b, &field, &[0.0])
+            .into_iter()
+            .flat_map(|(_, l)| l)
+            .collect::<Vec<_>>();
+        if lines.is_empty() {
+            continue;
+        }
+        let limit = grid
+            .limits
+            .iter()
+            .find(|(k, _)| *k == c)
+            .map_or(0.0, |(_, v)| *v);
+        let label = match c {
+            Constraint::VMin => format!("V = V_min = {} m/s", format_number(limit, 4)),
+            Constraint::VMax => format!("V = V_max = {} m/s", format_number(limit, 4)),
+            Constraint::FMax => format!("F_n = F_max = {} N", format_number(limit, 4)),
+            Constraint::NoRetraction => "V = 0 (retraction onset)".to_string(),
+        };
+        fig = fig.series(
+            Series::new(label, join_polylines(&lines))
+                .color(r, g, b)
+                .dash(dash)
+                .width(3),
+        );
+    }
+    fig = fig.marker(
+        optimum.0,
+        optimum.1,
+        format!(
+            "optimum a = {}, b = {}",
+            format_number(optimum.0, 4),
+            format_number(optimum.1, 4)
+        ),
+    );
+    render(&fig, path)
 }

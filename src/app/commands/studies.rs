@@ -2,20 +2,19 @@
 //! read a chain scenario, run the study with a progress bar on a terminal, write CSV (units in the
 //! headers), a JSON summary and a figure, and return a Markdown summary for the report.
 
-use super::convergence::{convergence, Convergence};
-use super::monte_carlo::{
+use super::AnyError;
+use crate::app::io::FileSet;
+use crate::app::studies::convergence::{convergence, Convergence};
+use crate::app::studies::monte_carlo::{
     monte_carlo, monte_carlo_csv, percentile, reported, MonteCarloSpec, REPORTED,
 };
-use super::sweep::{sweep, SweepCase, SweepParam};
-use super::work_precision::{work_precision, work_precision_csv, WorkPoint};
-use super::{outcomes_csv, progress_bar, Variant, MEASURES};
+use crate::app::studies::sweep::{sweep, SweepCase, SweepParam};
+use crate::app::studies::work_precision::{work_precision, work_precision_csv, WorkPoint};
+use crate::app::studies::{outcomes_csv, progress_bar, Measure, Variant, OUTCOME_COLUMNS};
 use crate::chain::simulate::ChainMethod;
-use crate::output::write_atomic;
-use crate::scenario::{ChainScenario, Scenario, ScenarioKind};
+use crate::scenario::{ChainScenario, LawSection, Scenario, ScenarioKind};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-type AnyError = Box<dyn std::error::Error>;
 
 /// Load a chain scenario, or say why not.
 /// With `method`, the scenario's integration method is replaced by it (the studies' `--method`).
@@ -34,41 +33,53 @@ pub fn load_chain(
     }
     let mut cs = sc.chain()?;
     if let Some(m) = method {
-        if matches!(m, ChainMethod::Verlet { .. }) && cs.spec.params.damping > 0.0 {
+        if matches!(m, ChainMethod::Verlet { .. }) && cs.case.spec.params.damping > 0.0 {
             return Err(format!(
                 "{}: method Verlet needs undamped links (chain.damping_N_s = {})",
                 path.display(),
-                cs.spec.params.damping
+                cs.case.spec.params.damping
             )
             .into());
         }
-        cs.spec.method = m;
+        cs.case.spec.method = m;
     }
     Ok((sc, cs))
 }
 
-fn write(path: &Path, text: &str) -> Result<PathBuf, AnyError> {
-    write_atomic(path, text.as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    Ok(path.to_path_buf())
+fn write(files: &mut FileSet, path: &Path, text: &str) -> Result<(), AnyError> {
+    files.add(path, text.as_bytes())?;
+    Ok(())
+}
+
+/// Stage a figure drawn by `draw` at a temporary path.
+fn figure(
+    files: &mut FileSet,
+    path: &Path,
+    draw: impl FnOnce(&Path) -> Result<(), crate::app::plot::PlotError>,
+) -> Result<(), AnyError> {
+    files.add_with(path, |tmp| -> Result<(), AnyError> {
+        draw(tmp)?;
+        Ok(())
+    })
 }
 
 /// "law (24)" or "relay law (27)": the law of a chain scenario's program.
 pub fn law_label(cs: &ChainScenario) -> &'static str {
-    match cs.nominal.law_section {
-        crate::scenario::LawSection::Law24 { .. } => "law (24)",
-        crate::scenario::LawSection::Relay27 { .. } => "relay law (27)",
+    match cs.law_section {
+        LawSection::Law24 { .. } => "law (24)",
+        LawSection::Relay27 { .. } => "relay law (27)",
     }
 }
 
 fn num(v: f64) -> String {
-    crate::plots::format_number(v, 4)
+    crate::app::plot::format_number(v, 4)
 }
 
 /// Convergence of a chain scenario (as written and with ideal separation when it has a direction
 /// error) in the segment length; writes `<name>_convergence.csv/.json` into `data_dir` and
 /// `<name>_convergence.png` into `fig_dir`.
 pub fn converge_command(
+    files: &mut FileSet,
     path: &Path,
     segments_m: &[f64],
     method: Option<ChainMethod>,
@@ -76,31 +87,30 @@ pub fn converge_command(
     fig_dir: &Path,
 ) -> Result<(String, Vec<(String, Convergence)>), AnyError> {
     let (sc, cs) = load_chain(path, method)?;
+    let case = &cs.case;
     let mut cases = vec![(
         format!(
             "separation error {:.0} deg",
-            (cs.separation.d_theta - cs.nominal.initial.theta).to_degrees()
+            case.direction_errors().0.to_degrees()
         ),
-        cs.separation.d_theta,
+        case.separation,
     )];
-    if cs.separation.d_theta != cs.nominal.initial.theta {
-        cases.insert(0, ("ideal separation".into(), cs.nominal.initial.theta));
+    if case.separation != case.ideal_separation() {
+        cases.insert(0, ("ideal separation".into(), case.ideal_separation()));
     }
     let bar = progress_bar(segments_m.len() * cases.len(), "converge");
     let mut results = Vec::new();
-    let mut csv = format!("case,segment_m,{}\n", super::OUTCOME_COLUMNS);
+    let mut csv = format!("case,segment_m,{OUTCOME_COLUMNS}\n");
     // both cases at once, so that the short runs of one fill the cores while the other's finest runs
-    let bases = cases
+    let bases: Vec<_> = cases
         .iter()
-        .map(|(_, d_theta)| {
-            let mut base = sc.chain()?;
-            base.separation.d_theta = *d_theta;
-            // the method as loaded (it may have been replaced by `method`)
-            base.spec.method = cs.spec.method;
-            Ok(base)
+        .map(|(_, sep)| {
+            let mut base = case.clone();
+            base.separation = *sep;
+            base
         })
-        .collect::<Result<Vec<_>, crate::scenario::ScenarioError>>()?;
-    let studies: Vec<Result<Convergence, super::StudyError>> = {
+        .collect();
+    let studies: Vec<Result<Convergence, crate::app::studies::StudyError>> = {
         use rayon::prelude::*;
         bases
             .par_iter()
@@ -120,14 +130,19 @@ pub fn converge_command(
         "scenario": sc.path,
         "cases": results.iter().map(|(l, c)| serde_json::json!({"case": l, "segments_m": c.segments, "fits": c.fits})).collect::<Vec<_>>(),
     });
-    write(&data_dir.join(format!("{}_convergence.csv", sc.name)), &csv)?;
     write(
+        files,
+        &data_dir.join(format!("{}_convergence.csv", sc.name)),
+        &csv,
+    )?;
+    write(
+        files,
         &data_dir.join(format!("{}_convergence.json", sc.name)),
         &(serde_json::to_string_pretty(&json)? + "\n"),
     )?;
     let fig = fig_dir.join(format!("{}_convergence.png", sc.name));
     let refs: Vec<(String, &Convergence)> = results.iter().map(|(l, c)| (l.clone(), c)).collect();
-    crate::figures::convergence(&refs, &fig)?;
+    figure(files, &fig, |p| crate::app::figures::convergence(&refs, p))?;
     let mut md = String::new();
     let _ = writeln!(
         md,
@@ -148,10 +163,10 @@ pub fn converge_command(
         head.push_str(" rate p | limit Q* | err |");
         sep.push_str("---|---|---|");
         let _ = writeln!(md, "{head}\n{sep}");
-        for ((name, unit), (_, fit)) in MEASURES.iter().zip(&c.fits) {
-            let mut row = format!("| `{name}` ({unit}) |");
+        for (m, (_, fit)) in Measure::STUDIED.iter().zip(&c.fits) {
+            let mut row = format!("| `{}` ({}) |", m.name(), m.unit());
             for o in &c.outcomes {
-                let _ = write!(row, " {} |", num(o.measure(name)));
+                let _ = write!(row, " {} |", num(o.measure(*m)));
             }
             let _ = write!(
                 row,
@@ -179,6 +194,7 @@ pub fn converge_command(
 
 /// A sweep of one parameter over `values`; writes `<name>_sweep_<param>.csv` and the figure.
 pub fn sweep_command(
+    files: &mut FileSet,
     paths: &[PathBuf],
     param: SweepParam,
     values: &[f64],
@@ -194,10 +210,11 @@ pub fn sweep_command(
         if param != SweepParam::InPlane {
             // the other sweeps are made about the ideal in-plane direction: the paper's claims on m_i and
             // V0 are about the nominal deployment, and the out-of-plane error is studied alone
-            cs.separation.d_theta = cs.nominal.initial.theta;
+            cs.case.separation.d_theta = cs.case.deployment.initial.theta;
         }
-        let os = sweep(&cs, param, values, &|| bar.inc(1))?;
+        let os = sweep(&cs.case, param, values, &|| bar.inc(1))?;
         write(
+            files,
             &data_dir.join(format!("{}_sweep_{}.csv", sc.name, param.column())),
             &outcomes_csv(param.column(), values, &os),
         )?;
@@ -206,13 +223,13 @@ pub fn sweep_command(
             "| `{}` | {} |",
             sc.name,
             [
-                "final_length_error_m",
-                "max_length_error_m",
-                "end_body_offset_m",
-                "swing_in_plane_deg"
+                Measure::FinalLengthError,
+                Measure::MaxLengthError,
+                Measure::EndBodyOffset,
+                Measure::SwingInPlane
             ]
             .iter()
-            .map(|m| {
+            .map(|&m| {
                 let v: Vec<f64> = os.iter().map(|o| o.measure(m)).collect();
                 let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
                 let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -233,12 +250,15 @@ pub fn sweep_command(
         values.len(),
         fig_path.display()
     );
-    crate::figures::sweep(param.axis(), &cases, fig_path)?;
+    figure(files, fig_path, |p| {
+        crate::app::figures::sweep(param.axis(), &cases, p)
+    })?;
     Ok((table, cases))
 }
 
 /// The Monte Carlo study of the scenario's `[monte_carlo]` section (or `runs`, `seed` overriding it).
 pub fn monte_carlo_command(
+    files: &mut FileSet,
     path: &Path,
     runs: Option<usize>,
     seed: Option<u64>,
@@ -261,10 +281,11 @@ pub fn monte_carlo_command(
     }
     let bar = progress_bar(spec.runs, "monte-carlo");
     let t0 = std::time::Instant::now();
-    let mc = monte_carlo(&cs, &spec, &|| bar.inc(1))?;
+    let mc = monte_carlo(&cs.case, &spec, &|| bar.inc(1))?;
     let wall = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     write(
+        files,
         &data_dir.join(format!("{}_monte_carlo.csv", sc.name)),
         &monte_carlo_csv(&mc),
     )?;
@@ -303,13 +324,14 @@ pub fn monte_carlo_command(
         );
     }
     write(
+        files,
         &data_dir.join(format!("{}_monte_carlo.json", sc.name)),
         &(serde_json::to_string_pretty(&serde_json::Value::Object(summary))? + "\n"),
     )?;
-    crate::figures::monte_carlo(
-        &format!("{} runs", spec.runs),
-        &mc,
+    figure(
+        files,
         &fig_dir.join(format!("{}_monte_carlo.png", sc.name)),
+        |p| crate::app::figures::monte_carlo(&format!("{} runs", spec.runs), &mc, p),
     )?;
     Ok(md)
 }
@@ -339,6 +361,7 @@ pub const REFERENCE: ChainMethod = ChainMethod::Implicit(
 
 /// Work-precision of every method at `rtols` against [`REFERENCE`] at `reference_rtol`.
 pub fn work_precision_command(
+    files: &mut FileSet,
     path: &Path,
     rtols: &[f64],
     reference_rtol: f64,
@@ -348,9 +371,9 @@ pub fn work_precision_command(
 ) -> Result<(String, Vec<WorkPoint>), AnyError> {
     let (sc, mut cs) = load_chain(path, None)?;
     if let Some(seg) = segment_m {
-        let (spec, sep) = Variant::Segment(seg).apply(&cs)?;
-        cs.spec = spec;
-        cs.separation = sep;
+        let (spec, sep) = Variant::Segment(seg).apply(&cs.case)?;
+        cs.case.spec = spec;
+        cs.case.separation = sep;
     }
     let mut runs: Vec<(ChainMethod, f64)> = all_methods()
         .into_iter()
@@ -363,31 +386,31 @@ pub fn work_precision_command(
     );
     let bar = progress_bar(1 + runs.len(), "work-precision");
     let (reference, points) =
-        work_precision(&cs, &runs, (REFERENCE, reference_rtol), &|| bar.inc(1))?;
+        work_precision(&cs.case, &runs, (REFERENCE, reference_rtol), &|| bar.inc(1))?;
     bar.finish_and_clear();
-    let tag = format!("{}_{}m", sc.name, cs.spec.segment);
+    let tag = format!("{}_{}m", sc.name, cs.case.spec.segment);
     write(
+        files,
         &data_dir.join(format!("{tag}_work_precision.csv")),
         &work_precision_csv(&points),
     )?;
     let fig = fig_dir.join(format!("{tag}_work_precision.png"));
-    crate::figures::work_precision(
-        &format!(
-            "Work-precision, chain model, {}, separation error {:.0} deg, {} km segments",
-            law_label(&cs),
-            (cs.separation.d_theta - cs.nominal.initial.theta).to_degrees(),
-            cs.spec.segment * 1e-3
-        ),
-        &points,
-        &fig,
-    )?;
+    let title = format!(
+        "Work-precision, chain model, {}, separation error {:.0} deg, {} km segments",
+        law_label(&cs),
+        cs.case.direction_errors().0.to_degrees(),
+        cs.case.spec.segment * 1e-3
+    );
+    figure(files, &fig, |p| {
+        crate::app::figures::work_precision(&title, &points, p)
+    })?;
     let mut md = format!(
         "Work-precision on `{}` with {} m segments (figure `{}`; data `{tag}_work_precision.csv`). Reference: {} at \
          rtol {reference_rtol:e} ({:.1} s, max abs(l - L) = {} m). Error: the largest distance of the end point from the \
          reference's over the output times. Times are single runs on one core and vary by some 10 % between runs.\n\n\
          | method | rtol or Verlet fraction | time (s) | steps | error (m) | max abs(l - L) (m) |\n|---|---|---|---|---|---|\n",
         sc.name,
-        cs.spec.segment,
+        cs.case.spec.segment,
         fig.display(),
         REFERENCE.label(),
         reference.wall_s,

@@ -1,0 +1,87 @@
+//! A chain case: everything one simulation of the distributed model needs, as typed values (no files):
+//! the nominal deployment whose program the mechanism follows, the chain settings, the separation and the
+//! time simulated after the program's end. [`ChainCase::run`] builds the program and simulates the chain.
+
+use super::simulate::{simulate, ChainError, ChainRun, ChainSpec, Separation};
+use crate::control::feedback::Feedback;
+use crate::control::program::{Deployment, NominalProgram};
+use crate::nominal::NominalError;
+use thiserror::Error;
+
+/// A chain case (module documentation).
+#[derive(Clone)]
+pub struct ChainCase {
+    /// The nominal deployment: its program drives the feedback law (23).
+    pub deployment: Deployment,
+    /// Chain settings (`t_end` is replaced by the program's end plus [`Self::t_extra`] when run).
+    pub spec: ChainSpec,
+    /// The separation.
+    pub separation: Separation,
+    /// Time simulated after the nominal program's end, s.
+    pub t_extra: f64,
+}
+
+/// Failure of a chain case: its nominal program or its chain simulation.
+#[derive(Debug, Clone, Error)]
+pub enum CaseError {
+    /// The nominal program could not be built.
+    #[error("nominal program: {0}")]
+    Nominal(#[from] NominalError),
+    /// The chain simulation failed.
+    #[error(transparent)]
+    Chain(#[from] ChainError),
+}
+
+impl ChainCase {
+    /// The separation without direction errors: along the nominal program's initial direction
+    /// (theta(0), beta(0)), at the case's speed and initial length.
+    pub fn ideal_separation(&self) -> Separation {
+        Separation {
+            d_theta: self.deployment.initial.theta,
+            d_beta: self.deployment.initial.beta,
+            ..self.separation
+        }
+    }
+
+    /// The in-plane and out-of-plane direction errors of the separation against the program's initial
+    /// direction, rad.
+    pub fn direction_errors(&self) -> (f64, f64) {
+        (
+            self.separation.d_theta - self.deployment.initial.theta,
+            self.separation.d_beta - self.deployment.initial.beta,
+        )
+    }
+
+    /// Build the nominal program and simulate the chain to the program's end plus `t_extra`, calling
+    /// `progress(t, t_end)` after each step.
+    pub fn run(
+        &self,
+        progress: impl FnMut(f64, f64),
+    ) -> Result<(NominalProgram<'_>, ChainRun), CaseError> {
+        self.run_with(&self.spec, &self.separation, progress)
+    }
+
+    /// As [`Self::run`], with other chain settings and separation (the nominal program stays the case's):
+    /// the studies' variants.
+    pub fn run_with(
+        &self,
+        spec: &ChainSpec,
+        separation: &Separation,
+        mut progress: impl FnMut(f64, f64),
+    ) -> Result<(NominalProgram<'_>, ChainRun), CaseError> {
+        let prog = self.deployment.program()?;
+        let mut spec = spec.clone();
+        spec.t_end = prog.t_end() + self.t_extra;
+        let fb = Feedback {
+            program: &prog,
+            p_l: spec.gains.0,
+            p_v: spec.gains.1,
+            rho: spec.sys.rho(),
+        };
+        let t_end = spec.t_end;
+        let run = simulate(&spec, &fb, separation, self.deployment.l_end, |t| {
+            progress(t, t_end)
+        })?;
+        Ok((prog, run))
+    }
+}
