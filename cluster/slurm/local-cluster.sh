@@ -134,13 +134,16 @@ is_our_stepd() {
     return 1
 }
 
-# Every running process (other than this shell) of the cluster under $1:
-# those that carry our marker, and its slurmstepd processes.
+# Every running process of the cluster under $1: those that carry our
+# marker, and its slurmstepd processes.  Only processes named slurm* or
+# munged are candidates (read with the builtin: no fork per process); each
+# is then confirmed by the marker or by the log file, never by name alone.
 cluster_pids() {
-    local dir=$1 p pid
+    local dir=$1 p pid comm
     for p in /proc/[0-9]*; do
         pid=${p#/proc/}
-        [[ $pid == "$$" || $pid == "$BASHPID" ]] && continue
+        read -r comm 2>/dev/null < "$p/comm" || continue
+        [[ $comm == slurm* || $comm == munged ]] || continue
         if is_ours "$pid" "$dir" || is_our_stepd "$pid" "$dir"; then echo "$pid"; fi
     done
 }
@@ -224,7 +227,7 @@ JobAcctGatherType=jobacct_gather/none
 JobCompType=jobcomp/none
 # Start jobs as soon as they are submitted: plain FIFO, no batch delay.
 SchedulerType=sched/builtin
-SchedulerParameters=batch_sched_delay=0,sched_min_interval=0
+SchedulerParameters=batch_sched_delay=0
 # A job whose dependency can never be met (afterok on a failed job) is
 # cancelled instead of pending forever.  NB: "sbatch --wait" on such a
 # cancelled job returns 0, so check the dependency's own exit code too.
@@ -295,7 +298,7 @@ start_munge() {
         --key-file="$m/munge.key" \
         --pid-file="$m/munged.pid" \
         --log-file="$m/munged.log" \
-        --seed-file="$m/munged.seed"
+        --seed-file="$m/munged.seed" || die "munged exited $? (see $m/munged.log)"
     # munged writes its pid file in its own folder (munge-owned); keep a copy
     # beside the SLURM ones so stop/status find all three in DIR/run.
     wait_for "$START_TIMEOUT" test -S "$m/munge.socket.2" || die "munged made no socket"
@@ -364,7 +367,8 @@ cmd_start() {
     # (SlurmctldPidFile, SlurmdPidFile); the marker tags them and their
     # children (slurmstepd).  SLURM_CONF as well as -f, so that anything they
     # spawn reads the same file.
-    env "$MARKER=$dir" SLURM_CONF="$dir/slurm.conf" slurmctld -f "$dir/slurm.conf"
+    env "$MARKER=$dir" SLURM_CONF="$dir/slurm.conf" slurmctld -f "$dir/slurm.conf" ||
+        die "slurmctld exited $?"
     wait_for "$START_TIMEOUT" test -s "$dir/run/slurmctld.pid" || die "slurmctld wrote no pid file"
     wait_for "$START_TIMEOUT" env SLURM_CONF="$dir/slurm.conf" scontrol ping ||
         die "slurmctld does not answer"
@@ -372,7 +376,8 @@ cmd_start() {
 
     local t_d=$EPOCHREALTIME
     # -N: this slurmd is node "localhost" whatever the machine's hostname.
-    env "$MARKER=$dir" SLURM_CONF="$dir/slurm.conf" slurmd -N localhost -f "$dir/slurm.conf"
+    env "$MARKER=$dir" SLURM_CONF="$dir/slurm.conf" slurmd -N localhost -f "$dir/slurm.conf" ||
+        die "slurmd exited $?"
     wait_for "$START_TIMEOUT" test -s "$dir/run/slurmd.pid" || die "slurmd wrote no pid file"
     if ! wait_for "$START_TIMEOUT" node_idle "$dir"; then
         SLURM_CONF="$dir/slurm.conf" sinfo -N -l >&2 || true
