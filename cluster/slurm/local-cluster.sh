@@ -68,11 +68,12 @@ cmd_install() {
     # (/etc/munge, /etc/slurm): a policy-rc.d that answers 101 ("action not
     # allowed") stops invoke-rc.d from doing that.  Docker images ship one; if
     # this machine has none, put one there for the install and remove it after.
-    local policy=/usr/sbin/policy-rc.d added_policy=0
+    local policy=/usr/sbin/policy-rc.d
     if [[ ! -e $policy ]]; then
+        # Removed on any exit, an interrupted install included.
+        trap 'rm -f "'"$policy"'"' EXIT
         printf '#!/bin/sh\n# temporary, from %s install\nexit 101\n' "$ME" > "$policy"
         chmod 0755 "$policy"
-        added_policy=1
     fi
     # An apt-cache with no candidate for slurm-wlm means the package lists were
     # never fetched on this machine: fetch them first.
@@ -83,7 +84,6 @@ cmd_install() {
     # A failure here may be stale lists (404 on an old .deb): update once and retry.
     apt-get install -y -q --no-install-recommends slurm-wlm munge ||
         { apt-get update -q && apt-get install -y -q --no-install-recommends slurm-wlm munge; } || rc=$?
-    if [[ $added_policy == 1 ]]; then rm -f "$policy"; fi
     [[ $rc -eq 0 ]] || die "install: apt-get failed (exit $rc)"
     for c in slurmctld slurmd munged sbatch; do
         command -v "$c" >/dev/null 2>&1 || die "install: $c still not on PATH"
@@ -358,6 +358,11 @@ cmd_start() {
     start_munge "$dir"
     log "start: munged up ($(since "$t_m") s)"
 
+    # Two starts at once (parallel tests) must not pick the same ports: hold
+    # a machine-wide lock from choosing the ports until slurmd listens.  The
+    # daemons get fd 9 closed (9>&-) so that they do not keep the lock.
+    exec 9> "${TETHER_SLURM_LOCK:-/tmp/tether-local-cluster.lock}"
+    flock -w "$START_TIMEOUT" 9 || die "could not take the start lock"
     local port
     port=$(free_port_pair)
     write_conf "$dir" "$port"
@@ -367,7 +372,7 @@ cmd_start() {
     # (SlurmctldPidFile, SlurmdPidFile); the marker tags them and their
     # children (slurmstepd).  SLURM_CONF as well as -f, so that anything they
     # spawn reads the same file.
-    env "$MARKER=$dir" SLURM_CONF="$dir/slurm.conf" slurmctld -f "$dir/slurm.conf" ||
+    env "$MARKER=$dir" SLURM_CONF="$dir/slurm.conf" slurmctld -f "$dir/slurm.conf" 9>&- ||
         die "slurmctld exited $?"
     wait_for "$START_TIMEOUT" test -s "$dir/run/slurmctld.pid" || die "slurmctld wrote no pid file"
     wait_for "$START_TIMEOUT" env SLURM_CONF="$dir/slurm.conf" scontrol ping ||
@@ -376,7 +381,7 @@ cmd_start() {
 
     local t_d=$EPOCHREALTIME
     # -N: this slurmd is node "localhost" whatever the machine's hostname.
-    env "$MARKER=$dir" SLURM_CONF="$dir/slurm.conf" slurmd -N localhost -f "$dir/slurm.conf" ||
+    env "$MARKER=$dir" SLURM_CONF="$dir/slurm.conf" slurmd -N localhost -f "$dir/slurm.conf" 9>&- ||
         die "slurmd exited $?"
     wait_for "$START_TIMEOUT" test -s "$dir/run/slurmd.pid" || die "slurmd wrote no pid file"
     if ! wait_for "$START_TIMEOUT" node_idle "$dir"; then
@@ -385,6 +390,8 @@ cmd_start() {
         die "node localhost not idle after ${START_TIMEOUT} s"
     fi
     log "start: slurmd up, node idle ($(since "$t_d") s)"
+    # Ports taken: release the lock.
+    exec 9>&-
     for c in munged slurmctld slurmd; do
         [[ -n "$(daemon_pid "$c" "$dir")" ]] || die "$c died after starting"
     done

@@ -145,6 +145,14 @@ for _ in $(seq 100); do [[ -s "$W/array.id" ]] && break; sleep 0.1; done
 [[ -s "$W/array.id" ]] || fail "sbatch printed no job id for the array"
 # --parsable prints "jobid" or "jobid;cluster".
 array_id=$(cut -d';' -f1 < "$W/array.id")
+if [[ "${TETHER_SLURM_SELFTEST_FAIL_AT:-}" == array ]]; then
+    # Fail while tasks run, so that stop must cancel running jobs.
+    for _ in $(seq 100); do
+        [[ -n "$(squeue -h -t RUNNING -j "$array_id" -o %i)" ]] && break
+        sleep 0.1
+    done
+    log "running tasks: $(squeue -h -t RUNNING -j "$array_id" -o %i | tr '\n' ' ')"
+fi
 maybe_break array
 
 merge_rc=0
