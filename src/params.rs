@@ -11,7 +11,7 @@ use thiserror::Error;
 ///
 /// The message names the field (as the user wrote it, e.g. `m1_0`), the offending value and the range.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("invalid parameter `{field}` = {value}: {allowed}")]
+#[error("invalid parameter `{field}` = {}: {allowed}", format_value(*.value))]
 pub struct ParamError {
     /// Name of the field, in the crate's SI naming (`m1_0`, `m2`, `rho`, `mu`, `r_earth`, `altitude`, ...).
     pub field: String,
@@ -29,6 +29,21 @@ impl ParamError {
             value,
             allowed: allowed.into(),
         }
+    }
+}
+
+/// A number for messages: as Rust prints it when it is 0 or between 1e-4 and 1e7 in magnitude (`0.3`,
+/// `30000`), in scientific notation otherwise (`1e300`, `1.5e-9`), so that a message never carries a
+/// 300-digit number; non-finite values as `nan`, `inf`, `-inf`.
+pub fn format_value(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}").to_lowercase();
+    }
+    let a = v.abs();
+    if a == 0.0 || (1e-4..1e7).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 

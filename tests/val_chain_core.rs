@@ -483,3 +483,57 @@ fn val_analytic_chain_highest_axial_mode() {
         "highest mode {top} vs {expected} rad/s"
     );
 }
+
+#[test]
+fn val_chain_insertion_keeps_mass_momentum_centre_of_mass_and_tensions() {
+    // A 3-D, non-paper chain (4 points, unequal masses, 2 % strain) whose first link has just reached
+    // segment + first_min: the insertion keeps the total mass, the linear momentum and the centre of mass
+    // (the whole chain is translated back after the new point takes its mass from body 1), and both new
+    // links carry the tension of the old one. Round-off bounds: 1e-12 relative for sums of O(1-10)
+    // numbers, 1e-9 m on positions of O(1e7) m (a few ulps of 7e6 m is 1e-9 m).
+    use tether_deploy::chain::insertion::{insert, VelocityRule};
+    let (segment, first_min, rho, c) = (800.0, 8.0, 3e-4, 5000.0);
+    let pos = [0.0, -(segment + first_min) * 1.02, -1800.0, -2600.0];
+    let (chain, mut y) = hanging(&[40.0, 0.24, 0.24, 7.0], &pos, 0.02, 7.0e6, 0.0);
+    // the released length gives the first link exactly segment + first_min of rest length
+    let l = chain.fixed_rest.iter().sum::<f64>() + segment + first_min;
+    y[idx_l(4)] = l;
+    let n = chain.n();
+    let total = |ch: &Chain| ch.masses.iter().sum::<f64>();
+    let sum = |ch: &Chain, y: &[f64], off: usize| -> [f64; 3] {
+        let mut s = [0.0; 3];
+        for (k, m) in ch.masses.iter().enumerate() {
+            for (j, sj) in s.iter_mut().enumerate() {
+                *sj += m * y[6 * k + off + j];
+            }
+        }
+        s
+    };
+    for rule in [VelocityRule::Material, VelocityRule::Interpolated] {
+        let (c2, y2, rec) = insert(&chain, &y, 0.0, segment, rho, c, rule);
+        assert_eq!(c2.n(), n + 1);
+        assert!((total(&c2) - total(&chain)).abs() < 1e-12 * total(&chain));
+        let (cm0, cm1) = (sum(&chain, &y, 0), sum(&c2, &y2, 0));
+        let (p0, p1) = (sum(&chain, &y, 3), sum(&c2, &y2, 3));
+        for j in 0..3 {
+            assert!(
+                (cm1[j] / total(&c2) - cm0[j] / total(&chain)).abs() < 1e-9,
+                "{rule:?}: centre of mass moved by {} m",
+                cm1[j] / total(&c2) - cm0[j] / total(&chain)
+            );
+            assert!((p1[j] - p0[j]).abs() < 1e-12 * p0[j].abs().max(1.0));
+        }
+        let tol = 1e-9 * rec.tension_before;
+        assert!((rec.tension_after.0 - rec.tension_before).abs() < tol);
+        assert!((rec.tension_after.1 - rec.tension_before).abs() < tol);
+        // the translation is what the moved mass would have shifted the centre of mass by: rho segment
+        // times the inner part's length, first_min / (segment + first_min) of the link's distance
+        let d = ((y[6] - y[0]).powi(2) + (y[7] - y[1]).powi(2) + (y[8] - y[2]).powi(2)).sqrt();
+        let expect = rho * segment * d * first_min / (segment + first_min) / total(&chain);
+        assert!(
+            (rec.translation - expect).abs() < 1e-6 * expect,
+            "{} vs {expect}",
+            rec.translation
+        );
+    }
+}

@@ -138,7 +138,8 @@ fn nominal(c: &Case, m_i: f64, t_end: f64) -> (Vec<NominalSample>, Option<f64>) 
         },
         Events::none(),
         &y0,
-        (0.0, t_end),
+        // from L0 = 1 cm at t0 = L0 / V0, as the chain (and every program) starts
+        (y0[0] / y0[1], t_end),
         &Settings::new(Tolerances {
             rtol: 1e-12,
             atol: tolerances(1e-12).atol[..6].to_vec(),
@@ -213,6 +214,14 @@ fn body_distance(s: &Sample) -> f64 {
     .sqrt()
 }
 
+/// The chain's samples on the common grid of every `DT` (the run also samples its start and its end).
+fn grid(run: &ChainRun) -> Vec<&Sample> {
+    run.samples
+        .iter()
+        .filter(|s| (s.t / DT - (s.t / DT).round()).abs() < 1e-9 && s.t > 0.5 * DT)
+        .collect()
+}
+
 /// The nominal sample at the chain sample's time.
 fn at(nom: &[NominalSample], t: f64) -> NominalSample {
     *nom.iter()
@@ -277,7 +286,7 @@ fn check_against_nominal(m_i: f64, method: ImplicitMethod) {
 
     let bound_l = length_bound(&c, &run);
     let (mut worst_l, mut worst_t) = (0.0f64, 0.0f64);
-    for (s, sc) in run.samples.iter().zip(&coarse.samples) {
+    for (s, sc) in grid(&run).into_iter().zip(grid(&coarse)) {
         if s.t <= 100.0 || s.t >= crossing {
             continue;
         }
@@ -312,7 +321,7 @@ fn check_against_nominal(m_i: f64, method: ImplicitMethod) {
     );
 
     // After the crossing the models differ in kind: law (24) reels tether in, the mechanism cannot.
-    let last = run.samples.last().unwrap();
+    let last = *grid(&run).last().unwrap();
     let n_last = at(&nom, last.t);
     let n_cross = nom.iter().rev().find(|n| n.t < crossing).unwrap();
     assert_eq!(last.mode, MechanismMode::Locked);
@@ -341,7 +350,7 @@ fn val_chain_stiff_two_points_negative_control_nominal_model_without_the_mechani
     let run = chain(&c, M_I, ImplicitMethod::Bdf, 1e-11, t_end);
     let bound_l = length_bound(&c, &run);
     let (mut worst_l, mut worst_t) = (0.0f64, 0.0f64);
-    for s in run.samples.iter().filter(|s| s.t > 100.0) {
+    for s in grid(&run).into_iter().filter(|s| s.t > 100.0) {
         let n = at(&nom, s.t);
         worst_l = worst_l.max((body_distance(s) - n.l).abs() / n.l);
         worst_t = worst_t.max((s.t0 - n.tension).abs() / n.tension);

@@ -162,11 +162,11 @@ pub fn series_csv(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> S
 /// The insertion log as CSV text.
 pub fn insertions_csv(run: &ChainRun) -> String {
     let mut s = String::from(
-        "t_s,n_after,tension_before_N,tension_inner_after_N,tension_outer_after_N,kinetic_energy_change_J,elastic_energy_change_J,momentum_change_kg_m_per_s,mass_change_kg\n",
+        "t_s,n_after,tension_before_N,tension_inner_after_N,tension_outer_after_N,kinetic_energy_change_J,elastic_energy_change_J,momentum_change_kg_m_per_s,mass_change_kg,cm_translation_m\n",
     );
     for r in &run.insertions {
         s.push_str(&format!(
-            "{:.12e},{},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e}\n",
+            "{:.12e},{},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e},{:.12e}\n",
             r.t,
             r.n_after,
             r.tension_before,
@@ -175,7 +175,8 @@ pub fn insertions_csv(run: &ChainRun) -> String {
             r.kinetic_energy_change,
             r.elastic_energy_change,
             r.momentum_change,
-            r.mass_change
+            r.mass_change,
+            r.translation
         ));
     }
     s

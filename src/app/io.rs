@@ -32,6 +32,39 @@ pub fn temporary_path(path: &Path) -> PathBuf {
     ))
 }
 
+/// Remove the temporary files that earlier writes of `path` left behind when their process was killed
+/// (a name `.<name>.<pid>-<n>.tmp*` whose process no longer runs). Linux only (it asks `/proc`); elsewhere
+/// nothing is removed. Errors are ignored: this is housekeeping.
+pub fn remove_stale_temporaries(path: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return;
+    };
+    let prefix = format!(".{name}.");
+    let Ok(entries) = std::fs::read_dir(folder_of(path)) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let f = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = f.strip_prefix(&prefix) else {
+            continue;
+        };
+        let Some((pid, tail)) = rest.split_once('-') else {
+            continue;
+        };
+        let is_tmp = tail
+            .split_once('.')
+            .is_some_and(|(n, ext)| n.parse::<u64>().is_ok() && ext.starts_with("tmp"));
+        if let (Ok(pid), true) = (pid.parse::<u32>(), is_tmp) {
+            if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
 /// The folder of `path` ("." when it has none).
 pub fn folder_of(path: &Path) -> PathBuf {
     path.parent()
@@ -67,6 +100,7 @@ fn write_temp(tmp: &Path, bytes: &[u8]) -> std::io::Result<()> {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     let dir = folder_of(path);
     std::fs::create_dir_all(&dir).map_err(werr(&dir))?;
+    remove_stale_temporaries(path);
     let tmp = temporary_path(path);
     let res = write_temp(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
     if res.is_err() {
@@ -92,6 +126,7 @@ impl FileSet {
     pub fn add(&mut self, path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
         let dir = folder_of(path);
         std::fs::create_dir_all(&dir).map_err(werr(&dir))?;
+        remove_stale_temporaries(path);
         let tmp = temporary_path(path);
         if let Err(e) = write_temp(&tmp, bytes) {
             let _ = std::fs::remove_file(&tmp);
@@ -113,6 +148,7 @@ impl FileSet {
     {
         let dir = folder_of(path);
         std::fs::create_dir_all(&dir).map_err(werr(&dir))?;
+        remove_stale_temporaries(path);
         let tmp = temporary_path(path);
         match write(&tmp) {
             Ok(()) => {
@@ -169,6 +205,26 @@ mod tests {
         assert_ne!(a, b);
         assert_eq!(a.extension().unwrap(), "png");
         assert_eq!(a.parent().unwrap(), Path::new("out/x"));
+    }
+
+    #[test]
+    fn stale_temporaries_of_dead_processes_are_removed() {
+        let dir = std::env::temp_dir().join(format!("td-io-stale-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        // pid 4294967295 does not run; our own pid does
+        let dead = dir.join(".a.csv.4294967295-3.tmp");
+        let ours = dir.join(format!(".a.csv.{}-9.tmp", std::process::id()));
+        let other = dir.join(".b.csv.4294967295-3.tmp");
+        for f in [&dead, &ours, &other] {
+            std::fs::write(f, b"x").unwrap();
+        }
+        write_atomic(&dir.join("a.csv"), b"1\n").unwrap();
+        if Path::new("/proc/self").exists() {
+            assert!(!dead.exists());
+        }
+        assert!(ours.exists() && other.exists());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -10,7 +10,7 @@ use crate::nominal::coefficients::{delta1, delta2};
 use crate::nominal::lagrangian::tether_direction_orbital;
 use crate::nominal::{NominalError, NominalModel};
 use crate::scenario::schema::VeModel;
-use crate::scenario::{NominalScenario, Quantity, Scenario, ScenarioError, ScenarioKind};
+use crate::scenario::{NominalScenario, Quantity, Scenario, ScenarioError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -185,59 +185,26 @@ pub type Curve = (String, Vec<(f64, f64)>);
 
 /// The curves of Fig. 3: for each curve, (label, points (L km, v_e/m2)).
 pub fn ve_curves(sc: &Scenario) -> Result<Vec<Curve>, CaseError> {
-    if sc.file.kind != ScenarioKind::VeCurves {
-        return Err(ScenarioError::Parse {
-            path: sc.path.clone(),
-            message: "not a ve_curves scenario".into(),
-        }
-        .into());
-    }
-    let sys = sc.system()?;
-    let f = sc.file.fig3.as_ref().ok_or_else(|| ScenarioError::Parse {
-        path: sc.path.clone(),
-        message: "missing section `[fig3]`, required when kind = \"ve_curves\"".into(),
-    })?;
-    let err = |source| ScenarioError::Value {
-        path: sc.path.clone(),
-        source,
-    };
-    let l_max = crate::params::positive("fig3.L_max_km", f.L_max_km).map_err(err)? * 1e3;
-    let mut out = Vec::new();
-    for (i, c) in f.curve.iter().enumerate() {
-        let m1 = match (c.model, c.m1_kg) {
-            (VeModel::Full, Some(m)) => m,
-            (VeModel::Full, None) => sys.m1_0(),
-            (_, _) => f64::INFINITY,
-        };
-        let csys = if m1.is_finite() {
-            crate::params::SystemParams::new(m1, sys.m2(), sys.rho()).map_err(|e| {
-                err(crate::params::ParamError::new(
-                    format!("fig3.curve[{i}].m1_kg"),
-                    e.value,
-                    e.allowed,
-                ))
-            })?
-        } else {
-            sys
-        };
-        if m1.is_finite() {
-            csys.check_length(&format!("fig3.L_max_km (curve {i})"), l_max)
-                .map_err(err)?;
-        }
-        let pts = (0..=300)
-            .map(|k| {
-                let l = l_max * k as f64 / 300.0;
-                let ve = match c.model {
-                    VeModel::Full => crate::nominal::coefficients::v_e(&csys, l),
-                    VeModel::MassiveBase => sys.m2() + sys.rho() * l / 2.0,
-                    VeModel::WeightlessMassiveBase => sys.m2(),
-                };
-                (l * 1e-3, ve / sys.m2())
-            })
-            .collect();
-        out.push((c.label.clone(), pts));
-    }
-    Ok(out)
+    let spec = sc.ve_curves()?;
+    let (sys, l_max) = (spec.sys, spec.l_max);
+    Ok(spec
+        .curves
+        .iter()
+        .map(|c| {
+            let pts = (0..=300)
+                .map(|k| {
+                    let l = l_max * k as f64 / 300.0;
+                    let ve = match c.model {
+                        VeModel::Full => crate::nominal::coefficients::v_e(&c.sys, l),
+                        VeModel::MassiveBase => sys.m2() + sys.rho() * l / 2.0,
+                        VeModel::WeightlessMassiveBase => sys.m2(),
+                    };
+                    (l * 1e-3, ve / sys.m2())
+                })
+                .collect();
+            (c.label.clone(), pts)
+        })
+        .collect())
 }
 
 /// Header of the nominal time series.

@@ -15,7 +15,7 @@ use super::commands::studies::{
     converge_command, monte_carlo_command, sweep_command, work_precision_command,
 };
 use super::commands::tune::{run_tune_command, TuneOptions};
-use super::commands::AnyError;
+use super::commands::{explain_chain, explain_nominal, AnyError};
 use super::io::FileSet;
 use super::nominal::{ve_curves, NominalResult};
 use super::report::{design_section, scenario_section, study_claims_section};
@@ -89,7 +89,7 @@ pub fn reproduce(o: &ReproduceOptions) -> Result<String, AnyError> {
         match sc.file.kind {
             ScenarioKind::Nominal => {
                 let ns = sc.nominal()?;
-                let r = NominalResult::run(&ns)?;
+                let r = NominalResult::run(&ns).map_err(|e| explain_nominal(&sc, e))?;
                 match (sc.file.figure, &fig_path) {
                     (Some(PaperFigure::Fig2), Some(f)) => {
                         figure(&mut files, f, |p| super::figures::fig2(&r, p))?
@@ -153,10 +153,10 @@ fn chain_section(
 ) -> Result<String, AnyError> {
     let cs = sc.chain()?;
     let case = &cs.case;
-    let (prog, run) = run_with_progress(case)?;
+    let (prog, run) = run_with_progress(case).map_err(|e| explain_chain(sc, &e))?;
     let mut ideal_case = case.clone();
     ideal_case.separation = case.ideal_separation();
-    let (_, ideal) = run_with_progress(&ideal_case)?;
+    let (_, ideal) = run_with_progress(&ideal_case).map_err(|e| explain_chain(sc, &e))?;
     let label = format!(
         "chain model, separation error {:.0} deg",
         case.direction_errors().0.to_degrees()

@@ -24,6 +24,12 @@ pub trait Brake {
     fn breakpoints(&self) -> Vec<f64> {
         Vec::new()
     }
+    /// The nominal length and rate (m, m/s) the brake steers to at time t, if it follows a program: the
+    /// simulation then records the largest |l - L| and |V_l - V| over every accepted step. None by
+    /// default.
+    fn nominal(&self, _t: f64) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 /// A constant brake force (N), for tests and studies.

@@ -7,7 +7,12 @@
 //! rest lengths stays equal to the released length l.
 //!
 //! Mass: the mass rho * segment of the formed section moves from body 1 (where released tether stays until
-//! it forms a section: our choice, documented in `validation/CHAIN.md`) to the new point.
+//! it forms a section: our choice, documented in `validation/CHAIN.md`) to the new point. Moving that mass
+//! a first-link length away from body 1 would move the system's centre of mass by
+//! rho segment first_min / M (0.6 m at 3 km segments); the whole chain is translated back by that amount,
+//! which keeps every link's length and tension, the velocities and the centre of mass: an insertion is a
+//! change of the discretisation, not a force on the system. The potential energy that the translation
+//! changes (by ~1e-6 of the orbital energy's variation) is booked with the insertion's energy change.
 //!
 //! Velocity of the new point, relative to body 1, "from the known relative velocity of the nearest point
 //! through appropriate proportions": [`VelocityRule`]. Linear momentum then fixes body 1's new velocity.
@@ -45,6 +50,8 @@ pub struct InsertionRecord {
     pub momentum_change: f64,
     /// Change of the total mass, kg (round-off).
     pub mass_change: f64,
+    /// Length of the translation that keeps the centre of mass in place, m.
+    pub translation: f64,
 }
 
 /// Insert a point into the first link of `chain` at state `y` (released length `l`, stiffness `c`),
@@ -106,6 +113,14 @@ pub fn insert(
     yn.extend_from_slice(&vp);
     yn.extend_from_slice(&y[6..6 * n]);
     yn.extend_from_slice(&y[6 * n..6 * n + EXTRA]);
+    // translate the chain so that the centre of mass stays where it was (module documentation)
+    let total: f64 = new_chain.masses.iter().sum();
+    let shift: Vec<f64> = (0..3).map(|j| -mp * (rp[j] - r0[j]) / total).collect();
+    for k in 0..n + 1 {
+        for j in 0..3 {
+            yn[6 * k + j] += shift[j];
+        }
+    }
     // bookkeeping
     let ke = |m: f64, v: &[f64]| 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     let dke = ke(m0n, &v0n) + ke(mp, &vp) - ke(m0, &v0);
@@ -143,6 +158,7 @@ pub fn insert(
         elastic_energy_change: del,
         momentum_change: dp,
         mass_change: new_chain.masses.iter().sum::<f64>() - chain.masses.iter().sum::<f64>(),
+        translation: (shift[0] * shift[0] + shift[1] * shift[1] + shift[2] * shift[2]).sqrt(),
     };
     (new_chain, yn, rec)
 }

@@ -65,9 +65,9 @@ pub struct ChainErrors {
     pub final_length_error_m: f64,
     /// Final V_l - V, m/s.
     pub final_rate_error_m_per_s: f64,
-    /// max over the samples of |l - L|, m.
+    /// max over the samples and every accepted step of |l - L|, m.
     pub max_length_error_m: f64,
-    /// max over the samples of |V_l - V|, m/s.
+    /// max over the samples and every accepted step of |V_l - V|, m/s.
     pub max_rate_error_m_per_s: f64,
     /// Distance of the end body (relative to body 1) from its nominal position at the end, m.
     pub end_body_offset_m: f64,
@@ -90,6 +90,9 @@ pub fn errors(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> Chain
         let r = (s.cm[0].powi(2) + s.cm[1].powi(2) + s.cm[2].powi(2)).sqrt();
         ma = ma.max((r - rc).abs());
     }
+    // the maxima over every accepted step, where the brake knows the program (Brake::nominal)
+    ml = ml.max(run.step_extremes.0);
+    mv = mv.max(run.step_extremes.1);
     let a = end_body_relative(last);
     let b = nominal_end_body_relative(p, last.t);
     let e0 = run.samples[0].energy;
@@ -108,7 +111,8 @@ pub fn errors(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> Chain
 /// Libration amplitudes of the deployed tether at the end of a run, rad: the direction of body 2 seen from
 /// body 1 gives the angles theta (in-plane, from the local vertical) and beta (out of plane), and the
 /// small-oscillation frequencies sqrt(3) Omega and 2 Omega of the nominal model turn angle and rate into
-/// an amplitude, A = sqrt(angle^2 + (rate / frequency)^2).
+/// an amplitude, A = sqrt(angle^2 + (rate / frequency)^2). The rates are exact (from the velocities),
+/// not differences of samples, so the amplitude does not depend on the output interval.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Swing {
     /// In-plane amplitude, rad.
@@ -117,26 +121,46 @@ pub struct Swing {
     pub out_of_plane_rad: f64,
 }
 
-/// The angles (theta, beta) of the tether direction (from body 2 toward body 1) in orbital axes.
-fn tether_angles(r21: [f64; 3]) -> (f64, f64) {
-    let n = (r21[0].powi(2) + r21[1].powi(2) + r21[2].powi(2)).sqrt();
-    let e = [-r21[0] / n, -r21[1] / n, -r21[2] / n];
-    (e[1].clamp(-1.0, 1.0).asin(), e[2].atan2(e[0]))
+/// The angles (theta, beta) of the tether direction e (from body 2 toward body 1, orbital axes) and their
+/// rates (rad/s) from the rate of e in the turning orbital axes, de/dt.
+fn tether_angles_and_rates(e: [f64; 3], de: [f64; 3]) -> ((f64, f64), (f64, f64)) {
+    let theta = e[1].clamp(-1.0, 1.0).asin();
+    let beta = e[2].atan2(e[0]);
+    let c2 = (1.0 - e[1] * e[1]).max(1e-300);
+    let rho2 = (e[0] * e[0] + e[2] * e[2]).max(1e-300);
+    (
+        (theta, beta),
+        (de[1] / c2.sqrt(), (e[0] * de[2] - e[2] * de[0]) / rho2),
+    )
 }
 
-/// The swing amplitudes from the last two samples of a run (rates by a backward difference over the
-/// output interval), with the orbital rate `omega` (rad/s).
+/// The swing amplitudes at the last sample of a run, with the orbital rate `omega` (rad/s): the angles of
+/// the tether direction and their rates in the centre of mass's turning orbital axes, from the end
+/// bodies' positions and velocities (the axes turn at |r_cm x v_cm| / |r_cm|^2 about the orbit normal).
 pub fn swing(run: &ChainRun, omega: f64) -> Swing {
-    let s = &run.samples;
-    let (a, b) = (&s[s.len().saturating_sub(2)], &s[s.len() - 1]);
-    let (ta, ba) = tether_angles(end_body_relative(a));
-    let (tb, bb) = tether_angles(end_body_relative(b));
-    let dt = b.t - a.t;
-    let (rt, rb) = if dt > 0.0 {
-        ((tb - ta) / dt, (bb - ba) / dt)
-    } else {
-        (0.0, 0.0)
+    let s = run.samples.last().expect("a run has samples");
+    let d: [f64; 3] = std::array::from_fn(|j| s.body2[j] - s.body1[j]);
+    let dv: [f64; 3] = std::array::from_fn(|j| s.body2[j + 3] - s.body1[j + 3]);
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
     };
+    let r2 = s.cm.iter().map(|x| x * x).sum::<f64>();
+    let h = cross(s.cm, s.cm_v);
+    let w = h.map(|x| x / r2);
+    // the rate of d seen in the turning axes, then both in those axes
+    let wxd = cross(w, d);
+    let d_rot: [f64; 3] = std::array::from_fn(|j| dv[j] - wxd[j]);
+    let (p, q) = (to_orbital(s, d), to_orbital(s, d_rot));
+    let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+    let pq = p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+    // e = -p / |p|, de/dt = -(q / |p| - p (p.q) / |p|^3)
+    let e = p.map(|x| -x / n);
+    let de: [f64; 3] = std::array::from_fn(|j| -(q[j] / n - p[j] * pq / (n * n * n)));
+    let ((tb, bb), (rt, rb)) = tether_angles_and_rates(e, de);
     Swing {
         in_plane_rad: (tb * tb + (rt / (3f64.sqrt() * omega)).powi(2)).sqrt(),
         out_of_plane_rad: (bb * bb + (rb / (2.0 * omega)).powi(2)).sqrt(),

@@ -40,6 +40,9 @@ impl Brake for Feedback<'_, '_> {
     fn breakpoints(&self) -> Vec<f64> {
         Feedback::breakpoints(self)
     }
+    fn nominal(&self, t: f64) -> Option<(f64, f64)> {
+        Some(Feedback::nominal(self, t))
+    }
 }
 
 /// Mode of the mechanism (module documentation).
@@ -208,6 +211,9 @@ pub struct ChainRun {
     pub switches: Vec<(f64, MechanismMode, MechanismMode)>,
     /// Accepted steps.
     pub steps: usize,
+    /// The largest |l - L(t)| and |V_l - V(t)| over every accepted step and sample, m and m/s, against the
+    /// nominal length and rate of the brake ([`Brake::nominal`]); zero for a brake without a program.
+    pub step_extremes: (f64, f64),
 }
 
 /// Failure of a chain simulation.
@@ -277,9 +283,17 @@ impl ChainSpec {
     }
 }
 
-/// The initial chain: two points at the centre of mass's circular orbit, separated by `sep.l0` along the
-/// separation direction, with relative velocity `sep.v0` along it, both rotating with the orbit; positions
-/// and velocities relative to the reference circular orbit (see [`Reference`]).
+/// The time at which the chain starts, s: when the separation, at `sep.v0` from t = 0, has opened the
+/// distance `sep.l0` (the nominal program starts at t0 = L0/V0 the same way, so with the program's own
+/// speed both start together and l = L at the start).
+pub fn start_time(sep: &Separation) -> f64 {
+    sep.l0 / sep.v0
+}
+
+/// The initial chain at [`start_time`]: two points at the centre of mass's circular orbit, separated by
+/// `sep.l0` along the separation direction, with relative velocity `sep.v0` along it, both rotating with
+/// the orbit; positions and velocities relative to the reference circular orbit (see [`Reference`]), in
+/// the orbital axes of the reference point at that time (turned by Omega t from those at t = 0).
 pub fn initial_state(spec: &ChainSpec, sep: &Separation) -> (Chain, Vec<f64>) {
     let (m1, m2) = (spec.sys.m1_0(), spec.sys.m2());
     let m = m1 + m2;
@@ -304,6 +318,16 @@ pub fn initial_state(spec: &ChainSpec, sep: &Separation) -> (Chain, Vec<f64>) {
         let v = [-om * r[1] + dv * e[0], om * r[0] + dv * e[1], dv * e[2]];
         y[6 * k..6 * k + 3].copy_from_slice(&r);
         y[6 * k + 3..6 * k + 6].copy_from_slice(&v);
+    }
+    // turn into the orbital axes at the start time (about the orbit normal, the inertial z axis)
+    let (sn, cs) = (om * start_time(sep)).sin_cos();
+    for k in 0..2 {
+        for off in [0, 3] {
+            let i = 6 * k + off;
+            let (a, b) = (y[i], y[i + 1]);
+            y[i] = cs * a - sn * b;
+            y[i + 1] = sn * a + cs * b;
+        }
     }
     y[idx_l(2)] = sep.l0;
     y[idx_l(2) + 1] = sep.v0;
@@ -373,9 +397,17 @@ pub fn simulate(
     crate::params::positive("separation.v0", sep.v0)?;
     crate::params::positive("separation.l0", sep.l0)?;
     let (mut chain, mut y) = initial_state(spec, sep);
-    let mut t = 0.0;
+    let mut t = start_time(sep);
+    if t.partial_cmp(&spec.t_end) != Some(std::cmp::Ordering::Less) {
+        return Err(ParamError::new(
+            "t_end",
+            spec.t_end,
+            format!("must be after the start L0 / V0 = {t} s").as_str(),
+        )
+        .into());
+    }
     // start braking, or at the brake's minimum if the law asks for less (the events only see crossings)
-    let mut mode = if feedback.force(0.0, y[idx_l(2)], y[idx_l(2) + 1]) < spec.f_min {
+    let mut mode = if feedback.force(t, y[idx_l(2)], y[idx_l(2) + 1]) < spec.f_min {
         MechanismMode::Free
     } else {
         MechanismMode::Release
@@ -386,10 +418,25 @@ pub fn simulate(
         insertions: Vec::new(),
         switches: Vec::new(),
         steps: 0,
+        step_extremes: (0.0, 0.0),
     };
+    let mut extremes = (0.0f64, 0.0f64);
+    let mut track = |tt: f64, l: f64, v: f64, ex: &mut (f64, f64)| {
+        if let Some((ln, vn)) = feedback.nominal(tt) {
+            ex.0 = ex.0.max((l - ln).abs());
+            ex.1 = ex.1.max((v - vn).abs());
+        }
+    };
+
     let free = ConstantBrake(spec.f_min);
     let mut breakpoints = feedback.breakpoints();
     breakpoints.sort_by(f64::total_cmp);
+    // samples at the multiples of dt_out and at the program's breakpoints (its switches and its end)
+    let extra_out: Vec<f64> = breakpoints
+        .iter()
+        .copied()
+        .filter(|b| *b > t && *b < spec.t_end)
+        .collect();
     let f_lo = spec.f_min;
     let e_scale = 1e9;
     while t < spec.t_end {
@@ -445,31 +492,49 @@ pub fn simulate(
             max_steps: 20_000_000,
             linear: LinearAlgebra::Sparse,
         };
-        let mut next_out = run
-            .samples
-            .last()
-            .map_or(0.0, |s: &Sample| s.t + spec.dt_out);
         if run.samples.is_empty() {
             let mut first = sample(&model, t, &y, w_insert, mode);
             if spec.points_every > 0 {
                 first.points = all_points(&model, t, &y);
             }
+            track(t, first.l, first.v_l, &mut extremes);
             run.samples.push(first);
-            next_out = spec.dt_out;
         }
+        // the next multiple of dt_out after the last sample, and the next breakpoint after it
+        let last_t = run.samples.last().map_or(t, |s: &Sample| s.t);
+        let mut k_out = (last_t / spec.dt_out).floor() as u64 + 1;
+        let mut next_extra = extra_out.iter().position(|b| *b > last_t);
         let mut samples = Vec::new();
+        let ex = &mut extremes;
+        let tr = &mut track;
         let mut observer = |v: &crate::solver::StepView<'_>| {
-            while next_out <= v.t {
-                if let Ok(yq) = v.interpolate(next_out) {
-                    let mut smp = sample(&model, next_out, &yq, w_insert, mode);
-                    let k = (next_out / spec.dt_out).round() as usize;
-                    if spec.points_every > 0 && k.is_multiple_of(spec.points_every) {
-                        smp.points = all_points(&model, next_out, &yq);
+            loop {
+                let t_grid = k_out as f64 * spec.dt_out;
+                let t_extra = next_extra.map_or(f64::INFINITY, |i| extra_out[i]);
+                let tq = t_grid.min(t_extra);
+                if tq > v.t {
+                    break;
+                }
+                if let Ok(yq) = v.interpolate(tq) {
+                    let mut smp = sample(&model, tq, &yq, w_insert, mode);
+                    if tq == t_grid
+                        && spec.points_every > 0
+                        && k_out.is_multiple_of(spec.points_every as u64)
+                    {
+                        smp.points = all_points(&model, tq, &yq);
                     }
+                    tr(tq, smp.l, smp.v_l, ex);
                     samples.push(smp);
                 }
-                next_out += spec.dt_out;
+                if tq == t_grid {
+                    k_out += 1;
+                }
+                if tq == t_extra {
+                    next_extra =
+                        next_extra.and_then(|i| (i + 1 < extra_out.len()).then_some(i + 1));
+                }
             }
+            tr(v.t, v.y[il], v.y[il + 1], ex);
             progress(v.t);
             Control::Continue
         };
@@ -551,8 +616,25 @@ pub fn simulate(
                 run.switches.push((t, mode, new));
                 mode = new;
             }
-            _ => break,
+            _ => {
+                // the end: a sample at the final time, unless the grid already has one there
+                let model = ChainModel {
+                    params: &spec.params,
+                    chain: &chain,
+                    mechanism: mech,
+                    reference,
+                };
+                if run.samples.last().is_none_or(|s| s.t < t) {
+                    let mut last = sample(&model, t, &y, w_insert, mode);
+                    if spec.points_every > 0 {
+                        last.points = all_points(&model, t, &y);
+                    }
+                    run.samples.push(last);
+                }
+                break;
+            }
         }
     }
+    run.step_extremes = extremes;
     Ok(run)
 }

@@ -44,6 +44,17 @@ impl Feedback<'_, '_> {
         )
     }
 
+    /// The program's length L(t) (m) and rate V(t) (m/s) the law steers to; after the program's end its
+    /// final length and a rate of 0.
+    pub fn nominal(&self, t: f64) -> (f64, f64) {
+        let p = self.program.at(t);
+        if t >= self.program.t_end() {
+            (p.l(), 0.0)
+        } else {
+            (p.l(), p.v())
+        }
+    }
+
     /// The instants where the law's nominal inputs are not smooth (s): the program's switches (where F_n
     /// may jump, e.g. the relay law 27) and its end (where the program's rate is replaced by 0).
     pub fn breakpoints(&self) -> Vec<f64> {

@@ -233,6 +233,23 @@ impl NominalModel {
     }
 }
 
+/// The nominal state [L, L', theta, theta', beta, beta', (work)] in words, for messages.
+pub fn describe_state(y: &[f64]) -> String {
+    if y.len() < 6 {
+        return crate::solver::state_summary(y);
+    }
+    let f = crate::params::format_value;
+    format!(
+        "L = {} m, L' = {} m/s, theta = {} deg, theta' = {} deg/s, beta = {} deg, beta' = {} deg/s",
+        f(y[0]),
+        f(y[1]),
+        f(y[2].to_degrees()),
+        f(y[3].to_degrees()),
+        f(y[4].to_degrees()),
+        f(y[5].to_degrees())
+    )
+}
+
 /// Failure of a nominal integration.
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum NominalError {
@@ -243,7 +260,10 @@ pub enum NominalError {
     #[error(transparent)]
     Solver(#[from] SolverError),
     /// The state left the domain of the model.
-    #[error("the nominal model left its domain at t = {t:.6} s: {reason}; state = {y:?}")]
+    #[error(
+        "the nominal model left its domain at t = {t:.6} s: {reason} ({})",
+        describe_state(y)
+    )]
     Domain {
         /// Time, s.
         t: f64,

@@ -51,12 +51,8 @@ pub struct Claims {
 impl Claims {
     /// Read, parse and check a claims file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
-            path: p.clone(),
-            reason: e.to_string(),
-        })?;
-        Self::parse(&p, &text)
+        let text = super::read_text(path)?;
+        Self::parse(&path.display().to_string(), &text)
     }
 
     /// Parse and check claims text; `path` is used in messages.

@@ -19,10 +19,13 @@
 
 pub mod chain;
 pub mod claims;
+pub mod hints;
+pub mod limits;
 pub mod nominal;
 pub mod plan;
 pub mod quantity;
 pub mod schema;
+pub mod ve;
 
 pub use chain::{ChainScenario, MonteCarloSpec};
 pub use nominal::{Comparison, NominalScenario};
@@ -82,19 +85,11 @@ pub(crate) fn value_err(path: &str) -> impl Fn(ParamError) -> ScenarioError + '_
     }
 }
 
-pub(crate) fn pos(key: &str, v: f64) -> Result<f64, ParamError> {
-    crate::params::positive(key, v)
-}
-
 impl Scenario {
     /// Read and parse a scenario file (no validation of values yet).
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
-            path: p.clone(),
-            reason: e.to_string(),
-        })?;
-        Self::parse(&p, &text)
+        let text = read_text(path)?;
+        Self::parse(&path.display().to_string(), &text)
     }
 
     /// Parse scenario text; `path` is used for messages and the name.
@@ -113,7 +108,7 @@ impl Scenario {
         Ok(sc)
     }
 
-    fn parse_err(&self, message: String) -> ScenarioError {
+    pub(crate) fn parse_err(&self, message: String) -> ScenarioError {
         ScenarioError::Parse {
             path: self.path.clone(),
             message,
@@ -146,21 +141,47 @@ impl Scenario {
 
     /// The system of `[system]`, validated.
     pub fn system(&self) -> Result<SystemParams, ScenarioError> {
+        use limits::*;
         let s = &self.file.system;
         let ve = value_err(&self.path);
-        pos("system.m1_kg", s.m1_kg).map_err(&ve)?;
-        pos("system.m2_kg", s.m2_kg).map_err(&ve)?;
-        crate::params::non_negative("system.rho_kg_per_km", s.rho_kg_per_km).map_err(&ve)?;
+        check("system.m1_kg", s.m1_kg, MASS_KG, "1 g to 10,000 t").map_err(&ve)?;
+        check("system.m2_kg", s.m2_kg, MASS_KG, "1 g to 10,000 t").map_err(&ve)?;
+        check(
+            "system.rho_kg_per_km",
+            s.rho_kg_per_km,
+            RHO_KG_PER_KM,
+            "0 (weightless) to a steel cable",
+        )
+        .map_err(&ve)?;
         SystemParams::new(s.m1_kg, s.m2_kg, s.rho_kg_per_km * 1e-3).map_err(ve)
     }
 
     /// The orbit of `[orbit]`, validated.
     pub fn orbit(&self) -> Result<Orbit, ScenarioError> {
+        use limits::*;
         let o = &self.file.orbit;
         let ve = value_err(&self.path);
-        pos("orbit.mu_km3_per_s2", o.mu_km3_per_s2).map_err(&ve)?;
-        pos("orbit.earth_radius_km", o.earth_radius_km).map_err(&ve)?;
-        pos("orbit.altitude_km", o.altitude_km).map_err(&ve)?;
+        check(
+            "orbit.mu_km3_per_s2",
+            o.mu_km3_per_s2,
+            MU_KM3_PER_S2,
+            "a small moon to beyond Jupiter",
+        )
+        .map_err(&ve)?;
+        check(
+            "orbit.earth_radius_km",
+            o.earth_radius_km,
+            RADIUS_KM,
+            "a central body's radius",
+        )
+        .map_err(&ve)?;
+        check(
+            "orbit.altitude_km",
+            o.altitude_km,
+            ALTITUDE_KM,
+            "above the surface",
+        )
+        .map_err(&ve)?;
         let earth = Earth::new(o.mu_km3_per_s2 * 1e9, o.earth_radius_km * 1e3).map_err(&ve)?;
         Orbit::circular(earth, o.altitude_km * 1e3).map_err(ve)
     }
@@ -170,6 +191,28 @@ impl Scenario {
             "missing section `[{section}]`, required when kind = \"{when}\""
         ))
     }
+}
+
+/// Read a text file; bytes that are not UTF-8 are an error that gives the line, the column and the byte
+/// offset of the first of them.
+pub fn read_text(path: &Path) -> Result<String, ScenarioError> {
+    let p = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| ScenarioError::Read {
+        path: p.clone(),
+        reason: e.to_string(),
+    })?;
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let head = &e.as_bytes()[..at];
+        let line = head.iter().filter(|b| **b == b'\n').count() + 1;
+        let col = at - head.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1) + 1;
+        ScenarioError::Read {
+            path: p,
+            reason: format!(
+                "not UTF-8 text: invalid byte at line {line}, column {col} (byte {at})"
+            ),
+        }
+    })
 }
 
 /// Parse TOML text into `T`; an error names the key path as the file writes it (`chain.method`,

@@ -2,8 +2,9 @@
 //! `[initial]`, `[law]`, `[stop]`, `[solver]`, `[output]`, `[comparison]` -> a [`Deployment`] of the core
 //! with its comparison run and output settings, in SI.
 
+use super::limits::*;
 use super::schema::{ComparisonLaw, ComparisonSection, LawSection, StopSection};
-use super::{pos, value_err, Scenario, ScenarioError};
+use super::{value_err, Scenario, ScenarioError};
 use crate::control::laws::{Law24, Relay27, TensionLaw};
 use crate::control::program::{Deployment, ProgramSpec, StopCondition};
 use crate::design::tuning::{TuningError, TuningProblem};
@@ -45,37 +46,49 @@ impl Scenario {
         let sys = self.system()?;
         let orbit = self.orbit()?;
         let model = NominalModel::new(sys, orbit);
+        let when = "nominal\" or \"chain";
         let init = self
             .file
             .initial
             .as_ref()
-            .ok_or_else(|| self.missing("initial", "nominal\" or \"chain"))?;
+            .ok_or_else(|| self.missing("initial", when))?;
         let law_s = self
             .file
             .law
             .clone()
-            .ok_or_else(|| self.missing("law", "nominal\" or \"chain"))?;
+            .ok_or_else(|| self.missing("law", when))?;
         let stop_s = self
             .file
             .stop
             .as_ref()
-            .ok_or_else(|| self.missing("stop", "nominal\" or \"chain"))?;
-        let v0 = pos("initial.V0_m_per_s", init.V0_m_per_s).map_err(&ve)?;
-        let l0 = pos("initial.L0_m", init.L0_m).map_err(&ve)?;
+            .ok_or_else(|| self.missing("stop", when))?;
+        let v0 = check(
+            "initial.V0_m_per_s",
+            init.V0_m_per_s,
+            SPEED_M_PER_S,
+            "1 mm/s to 100 m/s",
+        )
+        .map_err(&ve)?;
+        let l0 = check("initial.L0_m", init.L0_m, L0_M, "1 um to 1000 km").map_err(&ve)?;
+        check(
+            "initial.theta0_deg",
+            init.theta0_deg,
+            THETA_DEG,
+            "the model is singular where cos(theta) = 0",
+        )
+        .map_err(&ve)?;
+        check("initial.beta0_deg", init.beta0_deg, BETA_DEG, "an angle").map_err(&ve)?;
         for (k, v) in [
-            ("initial.theta0_deg", init.theta0_deg),
-            ("initial.beta0_deg", init.beta0_deg),
             ("initial.theta_dot0_deg_per_s", init.theta_dot0_deg_per_s),
             ("initial.beta_dot0_deg_per_s", init.beta_dot0_deg_per_s),
         ] {
-            crate::params::finite(k, v).map_err(&ve)?;
-        }
-        if init.theta0_deg.abs() >= 89.0 {
-            return Err(ve(ParamError::new(
-                "initial.theta0_deg",
-                init.theta0_deg,
-                "must be within (-89, 89) deg",
-            )));
+            check(
+                k,
+                v,
+                ANGLE_RATE_DEG_PER_S,
+                "170 times the orbital rate at 1000 km",
+            )
+            .map_err(&ve)?;
         }
         let initial = NominalState {
             l: l0,
@@ -85,15 +98,13 @@ impl Scenario {
             beta: init.beta0_deg.to_radians(),
             beta_dot: init.beta_dot0_deg_per_s.to_radians(),
         };
-        let rtol = self.file.solver.rtol;
-        if !(1e-14..=1e-3).contains(&rtol) {
-            return Err(ve(ParamError::new(
-                "solver.rtol",
-                rtol,
-                "must be in [1e-14, 1e-3]",
-            )));
-        }
-        let dt_out = pos("output.dt_s", self.file.output.dt_s).map_err(&ve)?;
+        let rtol = check(
+            "solver.rtol",
+            self.file.solver.rtol,
+            RTOL,
+            "relative tolerance",
+        )
+        .map_err(&ve)?;
         let (law, l_end, rate_limits): (Box<dyn TensionLaw>, f64, _) = match &law_s {
             LawSection::Law24 {
                 a,
@@ -104,19 +115,43 @@ impl Scenario {
                 V_min_m_per_s,
                 V_max_m_per_s,
             } => {
-                let l_end = pos("law.L_end_km", *L_end_km).map_err(&ve)? * 1e3;
-                sys.check_length("law.L_end_km", l_end).map_err(&ve)?;
-                for (k, v) in [
-                    ("law.V_min_m_per_s", V_min_m_per_s),
-                    ("law.V_max_m_per_s", V_max_m_per_s),
-                ] {
-                    if let Some(v) = v {
-                        pos(k, *v).map_err(&ve)?;
+                let l_end = self.end_length(*L_end_km, l0)?;
+                check("law.a", *a, GAIN_AB, "a dimensionless gain").map_err(&ve)?;
+                check("law.b", *b, GAIN_AB, "a dimensionless gain").map_err(&ve)?;
+                let f = |k: &str, v: &Option<f64>| -> Result<Option<f64>, ScenarioError> {
+                    v.map(|v| check(k, v, FORCE_N, "up to 10 kN").map_err(&ve))
+                        .transpose()
+                };
+                let (f_min, f_max) = (f("law.F_min_N", F_min_N)?, f("law.F_max_N", F_max_N)?);
+                if let (Some(lo), Some(hi)) = (f_min, f_max) {
+                    if hi <= lo {
+                        return Err(ve(ParamError::new(
+                            "law.F_max_N",
+                            hi,
+                            format!("must be > law.F_min_N = {lo} N"),
+                        )));
                     }
                 }
-                let law = Law24::new(*a, *b, l_end, orbit.omega(), sys, *F_min_N, *F_max_N)
-                    .map_err(&ve)?;
-                (Box::new(law), l_end, (*V_min_m_per_s, *V_max_m_per_s))
+                let r = |k: &str, v: &Option<f64>| -> Result<Option<f64>, ScenarioError> {
+                    v.map(|v| check(k, v, RATE_LIMIT_M_PER_S, "a release rate").map_err(&ve))
+                        .transpose()
+                };
+                let (v_min, v_max) = (
+                    r("law.V_min_m_per_s", V_min_m_per_s)?,
+                    r("law.V_max_m_per_s", V_max_m_per_s)?,
+                );
+                if let (Some(lo), Some(hi)) = (v_min, v_max) {
+                    if hi <= lo {
+                        return Err(ve(ParamError::new(
+                            "law.V_max_m_per_s",
+                            hi,
+                            format!("must be > law.V_min_m_per_s = {lo} m/s"),
+                        )));
+                    }
+                }
+                let law =
+                    Law24::new(*a, *b, l_end, orbit.omega(), sys, f_min, f_max).map_err(&ve)?;
+                (Box::new(law), l_end, (v_min, v_max))
             }
             LawSection::Relay27 {
                 F_min_N,
@@ -124,8 +159,17 @@ impl Scenario {
                 t_n_s,
                 L_end_km,
             } => {
-                let l_end = pos("law.L_end_km", *L_end_km).map_err(&ve)? * 1e3;
-                sys.check_length("law.L_end_km", l_end).map_err(&ve)?;
+                let l_end = self.end_length(*L_end_km, l0)?;
+                check("law.F_min_N", *F_min_N, FORCE_N, "up to 10 kN").map_err(&ve)?;
+                check("law.F_max_N", *F_max_N, FORCE_N, "up to 10 kN").map_err(&ve)?;
+                if F_max_N <= F_min_N {
+                    return Err(ve(ParamError::new(
+                        "law.F_max_N",
+                        *F_max_N,
+                        format!("must be > law.F_min_N = {F_min_N} N (the relay brakes harder after t_n)"),
+                    )));
+                }
+                check("law.t_n_s", *t_n_s, TIME_S, "a time of the run").map_err(&ve)?;
                 (
                     Box::new(Relay27::new(*F_min_N, *F_max_N, *t_n_s).map_err(&ve)?),
                     l_end,
@@ -143,30 +187,76 @@ impl Scenario {
             } => (
                 StopCondition::LengthAndRate {
                     l_end,
-                    delta_l: pos("stop.delta_l_m", delta_l_m).map_err(&ve)?,
-                    delta_v: pos("stop.delta_V_m_per_s", delta_V_m_per_s).map_err(&ve)?,
+                    delta_l: check(
+                        "stop.delta_l_m",
+                        delta_l_m,
+                        Range::above(0.0, l_end),
+                        "at most the end length",
+                    )
+                    .map_err(&ve)?,
+                    delta_v: check(
+                        "stop.delta_V_m_per_s",
+                        delta_V_m_per_s,
+                        DELTA_V_M_PER_S,
+                        "a release rate",
+                    )
+                    .map_err(&ve)?,
                 },
                 t_max_s,
             ),
             StopSection::RateZero { t_max_s } => (StopCondition::RateZero, t_max_s),
         };
-        pos("stop.t_max_s", t_max).map_err(&ve)?;
-        if t_max <= t0 {
-            return Err(ve(ParamError::new(
-                "stop.t_max_s",
-                t_max,
-                format!("must be after the start t0 = L0/V0 = {t0} s"),
-            )));
+        check(
+            "stop.t_max_s",
+            t_max,
+            Range::above(t0, MAX_RUN_S),
+            &format!(
+                "after the start t0 = L0/V0 = {} s, at most 1e7 s",
+                crate::params::format_value(t0)
+            ),
+        )
+        .map_err(&ve)?;
+        if let LawSection::Relay27 { t_n_s, .. } = &law_s {
+            if *t_n_s >= t_max {
+                return Err(ve(ParamError::new(
+                    "law.t_n_s",
+                    *t_n_s,
+                    format!(
+                        "must be before stop.t_max_s = {t_max} s (the relay would never switch)"
+                    ),
+                )));
+            }
         }
+        let dt_out = check(
+            "output.dt_s",
+            self.file.output.dt_s,
+            Range::closed(t_max / MAX_ROWS, t_max),
+            "at most 1e6 rows up to stop.t_max_s",
+        )
+        .map_err(&ve)?;
         let law: Arc<dyn TensionLaw> = Arc::from(law);
         let comparison = match &self.file.comparison {
             None => None,
             Some(c) => {
-                let rho = crate::params::non_negative("comparison.rho_kg_per_km", c.rho_kg_per_km)
-                    .map_err(&ve)?
+                let rho = check(
+                    "comparison.rho_kg_per_km",
+                    c.rho_kg_per_km,
+                    RHO_KG_PER_KM,
+                    "0 (weightless) to a steel cable",
+                )
+                .map_err(&ve)?
                     * 1e-3;
                 let csys = sys.with_rho(rho).map_err(&ve)?;
-                csys.check_length("law.L_end_km", l_end).map_err(&ve)?;
+                if csys.rho() * l_end >= csys.m1_0() {
+                    return Err(ve(ParamError::new(
+                        "comparison.rho_kg_per_km",
+                        c.rho_kg_per_km,
+                        format!(
+                            "a tether of law.L_end_km at this density would weigh {} kg, not less than system.m1_kg",
+                            crate::params::format_value(csys.rho() * l_end)
+                        ),
+                    )));
+                }
                 let cmodel = NominalModel::new(csys, orbit);
                 let claw: Box<dyn TensionLaw> = match &law_s {
                     LawSection::Law24 {
@@ -264,5 +354,48 @@ impl NominalScenario {
         p.rtol = d.spec.rtol;
         p.validate()?;
         Ok(p)
+    }
+}
+
+impl Scenario {
+    /// `law.L_end_km` (km, as written) checked and converted to m: in [1 m, 10,000 km], longer than
+    /// `initial.L0_m` = `l0` (m), lighter than body 1 (rho L < m1^0), shorter than the orbit's altitude
+    /// (the tether must stay above the surface).
+    fn end_length(&self, l_end_km: f64, l0: f64) -> Result<f64, ScenarioError> {
+        let ve = value_err(&self.path);
+        check("law.L_end_km", l_end_km, LENGTH_KM, "1 m to 10,000 km").map_err(&ve)?;
+        let s = &self.file.system;
+        let rho = s.rho_kg_per_km; // kg/km
+        if rho * l_end_km >= s.m1_kg {
+            return Err(ve(ParamError::new(
+                "law.L_end_km",
+                l_end_km,
+                format!(
+                    "a tether this long weighs {} kg (system.rho_kg_per_km x L), not less than the mass on board \
+                     system.m1_kg = {} kg: must be < {} km",
+                    crate::params::format_value(rho * l_end_km),
+                    s.m1_kg,
+                    crate::params::format_value(s.m1_kg / rho)
+                ),
+            )));
+        }
+        if l_end_km >= self.file.orbit.altitude_km {
+            return Err(ve(ParamError::new(
+                "law.L_end_km",
+                l_end_km,
+                format!(
+                    "must be below orbit.altitude_km = {} km (the tether must stay above the surface)",
+                    self.file.orbit.altitude_km
+                ),
+            )));
+        }
+        if l0 >= l_end_km * 1e3 {
+            return Err(ve(ParamError::new(
+                "initial.L0_m",
+                l0,
+                format!("must be below law.L_end_km = {l_end_km} km"),
+            )));
+        }
+        Ok(l_end_km * 1e3)
     }
 }

@@ -122,10 +122,7 @@ impl StudyPlan {
     /// tolerances in [1e-14, 1e-3], sweeps with finite ends and n >= 2, runs >= 1.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
-            path: p.clone(),
-            reason: e.to_string(),
-        })?;
+        let text = super::read_text(path)?;
         let perr = |message: String| ScenarioError::Parse {
             path: p.clone(),
             message,

@@ -476,6 +476,19 @@ pub enum Distribution {
     Uniform,
 }
 
+impl MethodName {
+    /// The name as the files and the command line write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            MethodName::Tsit45 => "tsit45",
+            MethodName::Esdirk34 => "esdirk34",
+            MethodName::TrBdf2 => "tr_bdf2",
+            MethodName::Bdf => "bdf",
+            MethodName::Verlet => "verlet",
+        }
+    }
+}
+
 impl std::str::FromStr for MethodName {
     type Err = String;
     /// Parse a name as the scenario file spells it ("tsit45", "esdirk34", "tr_bdf2", "bdf", "verlet"); the

@@ -23,7 +23,7 @@ mod known_pattern;
 #[derive(Debug, Clone, Error)]
 pub enum SolverError {
     /// diffsol reported an error (step size underflow, too many steps, non-convergence, ...).
-    #[error("integration failed at t = {t:.9e} s ({reason}); state y = {y:?}")]
+    #[error("integration failed at t = {t:.9e} s ({reason}); {}", state_summary(y))]
     Failed {
         /// Time reached, s.
         t: f64,
@@ -33,7 +33,7 @@ pub enum SolverError {
         reason: String,
     },
     /// The right-hand side produced a non-finite value.
-    #[error("non-finite state at t = {t:.9e} s: y = {y:?}")]
+    #[error("non-finite state at t = {t:.9e} s; {}", state_summary(y))]
     NonFinite {
         /// Time, s.
         t: f64,
@@ -50,6 +50,26 @@ pub enum SolverError {
         /// Allowed range.
         allowed: &'static str,
     },
+}
+
+/// A short description of a state vector for messages (never the whole vector): its length, the first
+/// non-finite component or the largest one.
+pub fn state_summary(y: &[f64]) -> String {
+    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        return format!("state of {} components, component {i} is {}", y.len(), y[i]);
+    }
+    match y
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+    {
+        Some((i, v)) => format!(
+            "state of {} components, the largest |y[{i}]| = {}",
+            y.len(),
+            crate::params::format_value(v.abs())
+        ),
+        None => "empty state".to_string(),
+    }
 }
 
 /// Relative and absolute error tolerances (see the module documentation for the norm).

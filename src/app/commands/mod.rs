@@ -26,6 +26,35 @@ pub fn out_dir(scenario: &Path, out: Option<PathBuf>) -> Result<PathBuf, AnyErro
     })
 }
 
+/// A failed nominal run of `sc`, with the keys of the file most likely at fault.
+pub fn explain_nominal(sc: &Scenario, e: crate::app::nominal::CaseError) -> AnyError {
+    match &e {
+        crate::app::nominal::CaseError::Nominal(n) => {
+            format!("{e}\n  check: {}", sc.nominal_failure_hint(n)).into()
+        }
+        _ => e.into(),
+    }
+}
+
+/// A failed chain run of `sc`, with the keys of the file most likely at fault.
+pub fn explain_chain(sc: &Scenario, e: &crate::chain::case::CaseError) -> String {
+    use crate::chain::case::CaseError;
+    match e {
+        CaseError::Nominal(n) => format!("{e}\n  check: {}", sc.nominal_failure_hint(n)),
+        CaseError::Chain(c) => format!("{e}\n  check: {}", sc.chain_failure_hint(c)),
+    }
+}
+
+/// A failed study of `sc`, with the keys most likely at fault when one of its runs failed.
+pub fn explain_study(sc: &Scenario, e: crate::app::studies::StudyError) -> AnyError {
+    match &e {
+        crate::app::studies::StudyError::Run { variant, source } => {
+            format!("run `{variant}` failed: {}", explain_chain(sc, source)).into()
+        }
+        _ => e.into(),
+    }
+}
+
 fn wrote(files: &[PathBuf]) -> String {
     files
         .iter()
@@ -43,7 +72,7 @@ pub fn run(path: &Path, out: Option<PathBuf>) -> Result<String, AnyError> {
     match sc.file.kind {
         ScenarioKind::Nominal => {
             let ns = sc.nominal()?;
-            let r = NominalResult::run(&ns)?;
+            let r = NominalResult::run(&ns).map_err(|e| explain_nominal(&sc, e))?;
             stage_nominal(&mut files, &dir, &sc.name, &r, &sc.file.title, &sc.path)?;
             let mut q: Vec<_> = r.quantities.iter().collect();
             q.sort_by_key(|(k, _)| k.name());
@@ -53,7 +82,7 @@ pub fn run(path: &Path, out: Option<PathBuf>) -> Result<String, AnyError> {
         }
         ScenarioKind::Chain => {
             let cs = sc.chain()?;
-            let (prog, run) = run_with_progress(&cs.case)?;
+            let (prog, run) = run_with_progress(&cs.case).map_err(|e| explain_chain(&sc, &e))?;
             let errs = stage_chain(&mut files, &dir, &sc, &cs, &prog, &run)?;
             let _ = writeln!(
                 text,

@@ -2,7 +2,7 @@
 //! read a chain scenario, run the study with a progress bar on a terminal, write CSV (units in the
 //! headers), a JSON summary and a figure, and return a Markdown summary for the report.
 
-use super::AnyError;
+use super::{explain_study, AnyError};
 use crate::app::io::FileSet;
 use crate::app::studies::convergence::{convergence, Convergence};
 use crate::app::studies::monte_carlo::{
@@ -118,7 +118,7 @@ pub fn converge_command(
             .collect()
     };
     for ((label, _), c) in cases.iter().zip(studies) {
-        let c = c?;
+        let c = c.map_err(|e| explain_study(&sc, e))?;
         let rows = outcomes_csv("segment_m", &c.segments, &c.outcomes);
         for line in rows.lines().skip(1) {
             let _ = writeln!(csv, "{label},{line}");
@@ -212,7 +212,8 @@ pub fn sweep_command(
             // V0 are about the nominal deployment, and the out-of-plane error is studied alone
             cs.case.separation.d_theta = cs.case.deployment.initial.theta;
         }
-        let os = sweep(&cs.case, param, values, &|| bar.inc(1))?;
+        let os =
+            sweep(&cs.case, param, values, &|| bar.inc(1)).map_err(|e| explain_study(&sc, e))?;
         write(
             files,
             &data_dir.join(format!("{}_sweep_{}.csv", sc.name, param.column())),
@@ -281,7 +282,7 @@ pub fn monte_carlo_command(
     }
     let bar = progress_bar(spec.runs, "monte-carlo");
     let t0 = std::time::Instant::now();
-    let mc = monte_carlo(&cs.case, &spec, &|| bar.inc(1))?;
+    let mc = monte_carlo(&cs.case, &spec, &|| bar.inc(1)).map_err(|e| explain_study(&sc, e))?;
     let wall = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     write(
@@ -386,7 +387,8 @@ pub fn work_precision_command(
     );
     let bar = progress_bar(1 + runs.len(), "work-precision");
     let (reference, points) =
-        work_precision(&cs.case, &runs, (REFERENCE, reference_rtol), &|| bar.inc(1))?;
+        work_precision(&cs.case, &runs, (REFERENCE, reference_rtol), &|| bar.inc(1))
+            .map_err(|e| explain_study(&sc, e))?;
     bar.finish_and_clear();
     let tag = format!("{}_{}m", sc.name, cs.case.spec.segment);
     write(

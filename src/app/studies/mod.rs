@@ -26,12 +26,13 @@ pub enum StudyError {
     #[error(transparent)]
     Param(#[from] ParamError),
     /// One run failed; the variant is named.
-    #[error("run `{variant}` failed: {message}")]
+    #[error("run `{variant}` failed: {source}")]
     Run {
         /// The variant that failed.
         variant: String,
-        /// The chain's error (time, number of points, reason).
-        message: String,
+        /// The case's error (its nominal program, or the chain: time, number of points, reason).
+        #[source]
+        source: crate::chain::case::CaseError,
     },
     /// Writing an output failed.
     #[error("cannot write {path}: {message}")]
@@ -167,9 +168,9 @@ pub fn run_case(
     let t0 = std::time::Instant::now();
     let (prog, run) = base
         .run_with(&spec, &sep, |_, _| {})
-        .map_err(|e| StudyError::Run {
+        .map_err(|source| StudyError::Run {
             variant: variant.label(),
-            message: e.to_string(),
+            source,
         })?;
     let wall_s = t0.elapsed().as_secs_f64();
     let om = spec.orbit.omega();

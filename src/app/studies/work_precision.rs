@@ -77,7 +77,7 @@ pub fn work_precision(
                 max_length_error_m: o.errors.max_length_error_m,
                 failure: None,
             },
-            Err(StudyError::Run { message, .. }) => WorkPoint {
+            Err(StudyError::Run { source, .. }) => WorkPoint {
                 method: m.family(),
                 rtol,
                 fraction,
@@ -85,7 +85,7 @@ pub fn work_precision(
                 steps: 0,
                 error_m: f64::INFINITY,
                 max_length_error_m: f64::NAN,
-                failure: Some(message),
+                failure: Some(source.to_string()),
             },
             Err(e) => return Err(e),
         };
