@@ -48,7 +48,7 @@ fn bench_convergence(c: &mut Criterion) {
             .expect("the scenario has a [monte_carlo] section");
         mc.runs = 50;
         g.bench_function(format!("monte_carlo_law24_3km_50_runs_{label}"), |b| {
-            b.iter(|| black_box(monte_carlo(&base.case, &mc, &|| {}).unwrap().outcomes.len()))
+            b.iter(|| black_box(monte_carlo(&base.case, &mc, &|| {}).unwrap().runs.len()))
         });
     }
     g.finish();

@@ -87,15 +87,22 @@ fn val_monte_carlo_same_seed_same_results_on_one_thread_or_many() {
             .install(|| monte_carlo(&base, &mc, &|| {}).unwrap())
     };
     let (a, b) = (run(1), run(2));
-    assert_eq!(a.samples, b.samples);
-    for (x, y) in a.outcomes.iter().zip(&b.outcomes) {
-        assert_eq!(x.errors, y.errors);
-        assert_eq!(x.swing, y.swing);
-        assert_eq!(x.steps, y.steps);
-    }
+    // every run's sample and result (errors, swing, steps), bitwise
+    assert_eq!(a, b);
     // another seed draws other samples
     let other = samples(&MonteCarloSpec { seed: 8, ..mc }, (2.5, 0.0, 0.0)).unwrap();
-    assert_ne!(other, a.samples);
+    let ours: Vec<_> = a.runs.iter().map(|r| r.sample).collect();
+    assert_ne!(other, ours);
+    // any subset of the runs draws the same samples as the whole study (run i: stream i)
+    let part = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| {
+            tether_deploy::app::studies::monte_carlo::monte_carlo_runs(&base, &mc, 2..4, &|| {})
+                .unwrap()
+        });
+    assert_eq!(part.runs[..], a.runs[2..4]);
 }
 
 #[test]

@@ -480,13 +480,8 @@ fn histogram_outline(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
 
 /// Monte Carlo histograms of the reported quantities, one panel each, with the 5 %, 50 % and 95 %
 /// percentiles marked.
-pub fn monte_carlo(
-    title: &str,
-    mc: &crate::app::studies::monte_carlo::MonteCarlo,
-    path: &Path,
-) -> Result<(), PlotError> {
-    use crate::app::studies::monte_carlo::{percentile, reported, REPORTED};
-    let rows: Vec<[f64; 3]> = mc.outcomes.iter().map(reported).collect();
+pub fn monte_carlo(title: &str, rows: &[[f64; 3]], path: &Path) -> Result<(), PlotError> {
+    use crate::app::studies::monte_carlo::{percentile, REPORTED};
     let bins = (rows.len() as f64).sqrt().ceil().clamp(5.0, 40.0) as usize;
     let figs: Vec<Figure> = REPORTED
         .iter()

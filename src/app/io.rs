@@ -162,6 +162,25 @@ impl FileSet {
         }
     }
 
+    /// Stage a file written through a buffered writer (for output too large to build in memory first).
+    pub fn add_stream<E>(
+        &mut self,
+        path: &Path,
+        write: impl FnOnce(&mut dyn Write) -> Result<(), E>,
+    ) -> Result<(), E>
+    where
+        E: From<WriteError>,
+    {
+        self.add_with(path, |tmp| {
+            let f = std::fs::File::create(tmp).map_err(werr(path))?;
+            let mut w = std::io::BufWriter::new(f);
+            write(&mut w)?;
+            let f = w.into_inner().map_err(|e| werr(path)(e.into_error()))?;
+            f.sync_all().map_err(werr(path))?;
+            Ok(())
+        })
+    }
+
     /// The target paths, in the order they were added.
     pub fn paths(&self) -> Vec<PathBuf> {
         self.staged.iter().map(|(_, p)| p.clone()).collect()

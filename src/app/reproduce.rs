@@ -358,6 +358,7 @@ fn studies_section(files: &mut FileSet, o: &ReproduceOptions) -> Result<String, 
             Some(o.mc_runs.unwrap_or(plan.monte_carlo.runs)),
             None,
             None,
+            None,
             &data,
             &fdir,
         )?);

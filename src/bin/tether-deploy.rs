@@ -133,7 +133,22 @@ enum Command {
         seed: Option<u64>,
         #[command(flatten)]
         method: MethodArgs,
+        /// Run only shard K of N (0 <= K < N, e.g. $SLURM_ARRAY_TASK_ID/4) and write its shard file for
+        /// `merge`; a complete shard file of the same campaign already in the output folder is kept.
+        #[arg(long)]
+        shard: Option<tether_deploy::app::commands::campaign::Shard>,
         /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Merge the shard files of a Monte Carlo campaign (`monte-carlo --shard K/N`) found in the folders
+    /// given: checks that they are one campaign and cover it exactly once, and writes the same CSV, JSON
+    /// and PNG as one `monte-carlo` run.
+    Merge {
+        /// Folders holding the shard files.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder (default: the first folder).
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -290,11 +305,16 @@ fn execute(command: Command) -> Result<String, AnyError> {
             runs,
             seed,
             method,
+            shard,
             out,
         } => {
             let m = method.resolve()?;
             let dir = out_dir(&scenario, out)?;
-            publish(|files| monte_carlo_command(files, &scenario, runs, seed, m, &dir, &dir))
+            publish(|files| monte_carlo_command(files, &scenario, runs, seed, m, shard, &dir, &dir))
+        }
+        Command::Merge { dirs, out } => {
+            let out = out.unwrap_or_else(|| dirs[0].clone());
+            publish(|files| commands::campaign::merge(files, &dirs, &out))
         }
         Command::WorkPrecision {
             scenario,

@@ -59,7 +59,7 @@ pub fn nominal_end_body_relative(p: &NominalProgram<'_>, t: f64) -> [f64; 3] {
 }
 
 /// The paper's error measures of a chain run against its nominal program.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ChainErrors {
     /// Final l - L, m.
     pub final_length_error_m: f64,
@@ -113,7 +113,7 @@ pub fn errors(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> Chain
 /// small-oscillation frequencies sqrt(3) Omega and 2 Omega of the nominal model turn angle and rate into
 /// an amplitude, A = sqrt(angle^2 + (rate / frequency)^2). The rates are exact (from the velocities),
 /// not differences of samples, so the amplitude does not depend on the output interval.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Swing {
     /// In-plane amplitude, rad.
     pub in_plane_rad: f64,

@@ -202,3 +202,30 @@ pub fn chain_quantities(
     let (ep, sp) = measures(&case.spec, &prog, &run);
     chain_quantities((&ei, &si), (&ep, &sp))
 }
+
+/// A cheap campaign: the relay chain case with 10 km segments (4 points), 12 runs.
+pub fn campaign_scenario(dir: &std::path::Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(case_path("chain_relay27_fig5b.toml"))
+        .unwrap()
+        .replace("segment_km = 3.0", "segment_km = 10.0")
+        .replace("runs = 1000", "runs = 12");
+    assert!(text.contains("segment_km = 10.0") && text.contains("runs = 12"));
+    std::fs::create_dir_all(dir).unwrap();
+    let p = dir.join("campaign.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// The three outputs of a Monte Carlo in `dir`.
+pub fn mc_outputs(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    ["csv", "json", "png"]
+        .iter()
+        .map(|ext| {
+            let f = dir.join(format!("campaign_monte_carlo.{ext}"));
+            (
+                ext.to_string(),
+                std::fs::read(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display())),
+            )
+        })
+        .collect()
+}

@@ -2,6 +2,7 @@
 //! everything, writes its files all together ([`crate::app::io::FileSet`]: all or none) and returns the
 //! text the user reads; the binary prints it. Nothing is printed before the files are written.
 
+pub mod campaign;
 pub mod studies;
 pub mod tune;
 

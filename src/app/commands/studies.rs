@@ -5,9 +5,7 @@
 use super::{explain_study, AnyError};
 use crate::app::io::FileSet;
 use crate::app::studies::convergence::{convergence, Convergence};
-use crate::app::studies::monte_carlo::{
-    monte_carlo, monte_carlo_csv, percentile, reported, MonteCarloSpec, REPORTED,
-};
+use crate::app::studies::monte_carlo::{monte_carlo_runs, MonteCarloSpec};
 use crate::app::studies::sweep::{sweep, SweepCase, SweepParam};
 use crate::app::studies::work_precision::{work_precision, work_precision_csv, WorkPoint};
 use crate::app::studies::{outcomes_csv, progress_bar, Measure, Variant, OUTCOME_COLUMNS};
@@ -257,16 +255,22 @@ pub fn sweep_command(
     Ok((table, cases))
 }
 
-/// The Monte Carlo study of the scenario's `[monte_carlo]` section (or `runs`, `seed` overriding it).
+/// The Monte Carlo study of the scenario's `[monte_carlo]` section (or `runs`, `seed` overriding it):
+/// the CSV (one row per run, failed runs with their error), the JSON of the percentiles and the figure;
+/// with `shard`, only that shard's runs, written as a shard file for `merge`
+/// ([`super::campaign`]), and nothing at all if a complete shard file of the same campaign is already there.
+#[allow(clippy::too_many_arguments)]
 pub fn monte_carlo_command(
     files: &mut FileSet,
     path: &Path,
     runs: Option<usize>,
     seed: Option<u64>,
     method: Option<ChainMethod>,
+    shard: Option<super::campaign::Shard>,
     data_dir: &Path,
     fig_dir: &Path,
 ) -> Result<String, AnyError> {
+    use super::campaign::{campaign, shard_complete, stage_outputs, stage_shard, ShardHeader};
     let (sc, cs) = load_chain(path, method)?;
     let mut spec: MonteCarloSpec = cs.monte_carlo.ok_or_else(|| {
         format!(
@@ -280,21 +284,64 @@ pub fn monte_carlo_command(
     if let Some(s) = seed {
         spec.seed = s;
     }
-    let bar = progress_bar(spec.runs, "monte-carlo");
+    spec.validate()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let camp = campaign(&sc.name, &bytes, &spec, &cs.case.spec.method.label());
+    let range = shard.map_or(0..spec.runs, |s| s.range(spec.runs));
+    if let Some(s) = shard {
+        if shard_complete(data_dir, &camp, s) {
+            return Ok(format!(
+                "shard {}/{} of `{}` (runs {}..{}) is already complete in {}\n",
+                s.k,
+                s.n,
+                sc.name,
+                range.start,
+                range.end,
+                data_dir.display()
+            ));
+        }
+    }
+    let bar = progress_bar(range.len(), "monte-carlo");
     let t0 = std::time::Instant::now();
-    let mc = monte_carlo(&cs.case, &spec, &|| bar.inc(1)).map_err(|e| explain_study(&sc, e))?;
+    let mc = monte_carlo_runs(&cs.case, &spec, range.clone(), &|| bar.inc(1))
+        .map_err(|e| explain_study(&sc, e))?;
     let wall = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    write(
+    if let Some(s) = shard {
+        let header = ShardHeader {
+            campaign: camp,
+            shard: s.k,
+            shards: s.n,
+            first: range.start,
+            end: range.end,
+        };
+        let f = stage_shard(files, data_dir, &header, &mc.runs)?;
+        return Ok(format!(
+            "shard {}/{} of `{}`: runs {}..{} ({} failed) in {:.1} s on {} threads; {}\n",
+            s.k,
+            s.n,
+            sc.name,
+            range.start,
+            range.end,
+            mc.failures(),
+            wall,
+            rayon::current_num_threads(),
+            f.display()
+        ));
+    }
+    let table = stage_outputs(
         files,
-        &data_dir.join(format!("{}_monte_carlo.csv", sc.name)),
-        &monte_carlo_csv(&mc),
+        &sc.name,
+        &spec,
+        mc.runs.into_iter().map(Ok),
+        data_dir,
+        fig_dir,
     )?;
-    let rows: Vec<[f64; 3]> = mc.outcomes.iter().map(reported).collect();
-    let mut md = format!(
+    Ok(format!(
         "Monte Carlo of `{}`: {} runs, seed {}, {:?} spreads V0 {} m/s, in-plane {} deg, out-of-plane {} deg \
          about the nominal separation (figure `{}_monte_carlo.png`, data `{}_monte_carlo.csv`; {:.1} s on \
-         {} threads).\n\n| quantity | 5 % | 50 % | 95 % | max |\n|---|---|---|---|---|\n",
+         {} threads).\n\n{table}",
         sc.name,
         spec.runs,
         spec.seed,
@@ -306,35 +353,7 @@ pub fn monte_carlo_command(
         sc.name,
         wall,
         rayon::current_num_threads()
-    );
-    let mut summary = serde_json::Map::new();
-    for (j, (name, unit)) in REPORTED.iter().enumerate() {
-        let v: Vec<f64> = rows.iter().map(|r| r[j]).collect();
-        let p = [5.0, 50.0, 95.0, 100.0].map(|q| percentile(&v, q));
-        let _ = writeln!(
-            md,
-            "| {name} ({unit}) | {} | {} | {} | {} |",
-            num(p[0]),
-            num(p[1]),
-            num(p[2]),
-            num(p[3])
-        );
-        summary.insert(
-            name.to_string(),
-            serde_json::json!({"unit": unit, "p5": p[0], "p50": p[1], "p95": p[2], "max": p[3]}),
-        );
-    }
-    write(
-        files,
-        &data_dir.join(format!("{}_monte_carlo.json", sc.name)),
-        &(serde_json::to_string_pretty(&serde_json::Value::Object(summary))? + "\n"),
-    )?;
-    figure(
-        files,
-        &fig_dir.join(format!("{}_monte_carlo.png", sc.name)),
-        |p| crate::app::figures::monte_carlo(&format!("{} runs", spec.runs), &mc, p),
-    )?;
-    Ok(md)
+    ))
 }
 
 /// The fractions of the stability limit at which the Verlet method enters the work-precision comparison.
