@@ -361,11 +361,10 @@ fn check_step_budget(c: &ChainSection, spec: &ChainSpec, t_run: f64) -> Result<(
                 m.key,
                 value,
                 format!(
-                    "{} is {} 1/s, so the explicit method would need about {} steps over {} s (the budget is {}): \
-                     check the units of these keys, or use an implicit method (chain.method = \"esdirk34\")",
+                    "{} is {} 1/s, so the explicit method would need about {steps:.1e} steps over {} s (the budget \
+                     is {}): check the units of these keys, or use an implicit method (chain.method = \"esdirk34\")",
                     m.what,
                     crate::params::format_value(m.rate),
-                    format!("{steps:.1e}"),
                     crate::params::format_value(t_run),
                     crate::params::format_value(MAX_STEPS)
                 ),
