@@ -1,9 +1,12 @@
 //! Every discrepancy entry of `validation/ERRATA.md` (D1-D9) pinned: our number, as the entry prints it,
 //! asserted to half a unit of its last printed digit, so that a change of model (or of the entry) shows
-//! up as a failing test instead of a stale sentence. The integration changes each of these numbers by far
-//! less than that unit (the nominal cases run at rtol 1e-10, and rtol 1e-8 moves them by ~1e-8 relative:
-//! REPORT.md, sensitivity tables; the chain cases run with Tsit45 at rtol 1e-7, accurate to ~1e-4 m:
-//! validation/CHAIN.md, work-precision). That the paper's value itself is NOT reproduced is asserted in
+//! up as a failing test instead of a stale sentence. The integration changes these numbers by less than
+//! that unit (the nominal cases run at rtol 1e-10, and rtol 1e-8 moves them by ~1e-8 relative: REPORT.md,
+//! sensitivity tables; the chain cases run with Tsit45 at rtol 1e-7, final states accurate to ~1e-4 m:
+//! validation/CHAIN.md, work-precision), with one exception: the relay's ideal maxima fall in spikes of
+//! ~0.1 s after the late insertions and move by ~2 % with the tolerance (4.64 m and 0.544 m/s at rtol
+//! 1e-7, 4.75 m and 0.536 m/s at 1e-9; ERRATA D5): they are pinned at the scenario's rtol, the rate to
+//! 0.01 m/s. That the paper's value itself is NOT reproduced is asserted in
 //! `val_paper_nominal.rs`, `val_paper_chain.rs` and `val_studies.rs` (the rows with a discrepancy entry
 //! must differ).
 
@@ -103,7 +106,7 @@ fn val_errata_d2_relay_t_n_for_the_paper_f_max() {
 
 #[test]
 fn val_errata_d4_d8_law24_minus_20_deg_max_length_error() {
-    // 3 km segments (the paper's) and 0.5 km (converged: 0.25 km gives 0.4861 m, REPORT.md convergence)
+    // 3 km segments (the paper's) and 0.5 km (converged: 0.25 km gives 0.504 m, REPORT.md convergence)
     let cs = common::chain("chain_law24_fig5a.toml");
     let q = common::chain_quantities(&cs);
     let at_3km = q[&Quantity::MaxLengthErrorM];
@@ -114,14 +117,14 @@ fn val_errata_d4_d8_law24_minus_20_deg_max_length_error() {
         "D4",
         "max |l - L| at 0.5 km segments (m)",
         at_half_km,
-        0.49,
+        0.51,
         0.01,
     );
     pinned(
         "D8",
         "ratio of max |l - L| at 3 km to 0.5 km",
         at_3km / at_half_km,
-        120.0,
+        116.0,
         1.0,
     );
 }
@@ -134,21 +137,21 @@ fn val_errata_d5_d6_relay_chain() {
         "D5",
         "ideal max |l - L| (m)",
         q[&Quantity::IdealMaxLengthErrorM],
-        4.8,
+        4.6,
         0.1,
     );
     pinned(
         "D5",
         "ideal max |V_l - V| (m/s)",
         q[&Quantity::IdealMaxRateErrorMPerS],
-        0.225,
-        0.001,
+        0.54,
+        0.01,
     );
     pinned(
         "D5",
         "ideal end body offset (km)",
         q[&Quantity::IdealEndBodyOffsetKm],
-        0.77,
+        0.80,
         0.01,
     );
     pinned(
@@ -172,7 +175,7 @@ fn val_errata_d7_brake_minimum_force_reading() {
         "D7",
         "max |l - L| with the brake's minimum at 0.02 N (m)",
         e.max_length_error_m,
-        1245.5,
+        1245.6,
         0.1,
     );
 }
@@ -202,7 +205,7 @@ fn val_errata_d9_separation_speed_and_the_maximum_error() {
         "D9",
         "spread of max |l - L| over L'(0) in [2, 3] m/s (m)",
         spread,
-        41.6,
+        41.7,
         0.1,
     );
 }

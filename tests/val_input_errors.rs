@@ -43,7 +43,7 @@ fn val_input_system_parameters() {
     assert_names(
         SystemParams::new(f64::NAN, 10.0, 0.2e-3).unwrap_err(),
         "m1_0",
-        "NaN",
+        "nan",
     );
     assert_names(
         SystemParams::new(20.0, f64::INFINITY, 0.2e-3).unwrap_err(),
@@ -78,7 +78,7 @@ fn val_input_earth_and_orbit() {
     assert_names(
         Earth::new(3.986e14, f64::NAN).unwrap_err(),
         "r_earth",
-        "NaN",
+        "nan",
     );
 }
 
@@ -155,5 +155,8 @@ fn val_input_domain_exit_is_an_error_with_context() {
         .unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("t = "), "{msg}");
-    assert!(msg.contains("state") || msg.contains("y = "), "{msg}");
+    // the state at the failure, by name and unit
+    for part in ["L = ", "L' = ", "theta = ", "beta = "] {
+        assert!(msg.contains(part), "lacks {part:?}: {msg}");
+    }
 }

@@ -42,7 +42,8 @@ fn val_paper_chain_law24_rows() {
 
 #[test]
 fn val_paper_chain_relay_rows() {
-    // agree: final length error near zero with ideal separation; the centre of mass within 16 km. Differ:
-    // the maximum errors and end point with ideal separation (D5), the -20 deg end point (D6).
-    assert_eq!(check_case("chain_relay27_fig5b.toml"), 4);
+    // agree: final length error near zero with ideal separation; the maximum rate error with ideal
+    // separation (the spikes after the insertions, D5); the centre of mass within 16 km. Differ: the
+    // maximum length error and end point with ideal separation (D5), the -20 deg end point (D6).
+    assert_eq!(check_case("chain_relay27_fig5b.toml"), 3);
 }

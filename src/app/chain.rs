@@ -118,7 +118,7 @@ pub fn series_csv(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> S
     );
     for smp in &run.samples {
         let q = p.at(smp.t);
-        let vn = if smp.t >= p.t_end() { 0.0 } else { q.v() };
+        let vn = if smp.t > p.t_end() { 0.0 } else { q.v() };
         let a = end_body_relative(smp);
         let b = nominal_end_body_relative(p, smp.t);
         let r = (smp.cm[0].powi(2) + smp.cm[1].powi(2) + smp.cm[2].powi(2)).sqrt();

@@ -86,7 +86,7 @@ pub fn errors(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> Chain
     for s in &run.samples {
         let q = p.at(s.t);
         ml = ml.max((s.l - q.l()).abs());
-        mv = mv.max((s.v_l - if s.t >= p.t_end() { 0.0 } else { q.v() }).abs());
+        mv = mv.max((s.v_l - if s.t > p.t_end() { 0.0 } else { q.v() }).abs());
         let r = (s.cm[0].powi(2) + s.cm[1].powi(2) + s.cm[2].powi(2)).sqrt();
         ma = ma.max((r - rc).abs());
     }
@@ -98,7 +98,7 @@ pub fn errors(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> Chain
     let e0 = run.samples[0].energy;
     ChainErrors {
         final_length_error_m: last.l - q.l(),
-        final_rate_error_m_per_s: last.v_l - if last.t >= p.t_end() { 0.0 } else { q.v() },
+        final_rate_error_m_per_s: last.v_l - if last.t > p.t_end() { 0.0 } else { q.v() },
         max_length_error_m: ml,
         max_rate_error_m_per_s: mv,
         end_body_offset_m: ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2))

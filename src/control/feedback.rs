@@ -45,10 +45,12 @@ impl Feedback<'_, '_> {
     }
 
     /// The program's length L(t) (m) and rate V(t) (m/s) the law steers to; after the program's end its
-    /// final length and a rate of 0.
+    /// final length and a rate of 0. At the end itself, the program's own final rate (its left limit):
+    /// the chain's rate is continuous there, so an error measured against the post-end 0 would only
+    /// show the reference's jump (V(t_end) ~ 0.01 m/s for law 24), not a tracking error.
     pub fn nominal(&self, t: f64) -> (f64, f64) {
         let p = self.program.at(t);
-        if t >= self.program.t_end() {
+        if t > self.program.t_end() {
             (p.l(), 0.0)
         } else {
             (p.l(), p.v())
