@@ -1,7 +1,8 @@
-//! Renders example figures with `tether_deploy::plots` and checks the files: PNG signature, the
+//! Renders example figures with `tether_deploy::app::plot` and checks the files: PNG signature, the
 //! requested pixel size (from the IHDR chunk), no temporary file left behind, and `NoData` (not a
 //! panic, nothing written) for a figure without finite points. Logarithmic axes and point markers
-//! are checked the same way, including zero and negative data on a log axis.
+//! are checked the same way, including zero and negative data on a log axis. What the pixels show
+//! is checked in `tests/figures_content.rs`.
 //!
 //! Set `PLOTS_DEMO_DIR` to also copy the rendered PNGs there for a person to look at.
 
@@ -10,7 +11,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use tether_deploy::app::plot::{
-    format_number, render, render_grid, Dash, Figure, LegendPos, MarkerShape, PlotError, Series,
+    format_number, render, render_grid, Dash, Figure, LegendPos, MarkerShape, PlotError, Region,
+    Series,
 };
 
 /// A fresh, empty directory for one test under Cargo's per-target temporary directory.
@@ -136,7 +138,7 @@ fn four_dash_styles_render_at_default_size() {
     assert_eq!(fig.size, (1000, 750));
     render(&fig, &path).unwrap();
     assert_eq!(png_size(&path), (1000, 750));
-    // Rendering again replaces the file atomically.
+    // Rendering again replaces the file.
     render(&fig, &path).unwrap();
     assert_eq!(png_size(&path), (1000, 750));
     assert_no_temp_files(&dir);
@@ -234,7 +236,7 @@ fn write_failure_is_io_error_and_leaves_no_temp_file() {
     fs::write(&blocker, b"x").unwrap();
     let err = render(&dash_figure(), &blocker.join("fig.png")).unwrap_err();
     assert!(matches!(err, PlotError::Io { .. }), "got {err:?}");
-    // The target is an existing directory: the rename fails after rendering.
+    // The target is an existing directory: the write fails after rendering.
     let target = dir.join("occupied.png");
     fs::create_dir_all(target.join("child")).unwrap();
     let err = render(&dash_figure(), &target).unwrap_err();
@@ -490,4 +492,45 @@ fn log_axis_without_positive_data_is_no_data() {
         "render created {} for a figure without data",
         dir.display()
     );
+}
+
+#[test]
+fn regions_notes_and_a_legend_beside_the_plot_render() {
+    let dir = out_dir("regions");
+    let path = dir.join("regions.png");
+    let x: Vec<f64> = (0..=20).map(|i| f64::from(i) * 0.5).collect();
+    let y = x.clone();
+    let z: Vec<Vec<f64>> = y
+        .iter()
+        .map(|&b| {
+            x.iter()
+                .map(|&a| 9.0 - (a - 5.0).powi(2) - (b - 5.0).powi(2))
+                .collect()
+        })
+        .collect();
+    // A NaN node and a ragged row must not panic.
+    let mut odd = z.clone();
+    odd[3][4] = f64::NAN;
+    odd[7].truncate(5);
+    let fig = Figure::new("Disc and saddle", "a", "b")
+        .region(Region::new("disc r = 3", &x, &y, &z))
+        .region(
+            Region::new("", &x, &y, &odd)
+                .color(200, 120, 40)
+                .opacity(0.2),
+        )
+        .series(
+            Series::new("grid nodes", x.iter().map(|&a| (a, a)))
+                .markers(MarkerShape::Plus)
+                .no_line(),
+        )
+        .marker(5.0, 5.0, "centre")
+        .marker(5.2, 5.0, "next to the centre")
+        .note(8.0, 1.0, "a note")
+        .legend(LegendPos::OutsideRight)
+        .size(900, 600);
+    render(&fig, &path).unwrap();
+    assert_eq!(png_size(&path), (900, 600));
+    assert_no_temp_files(&dir);
+    demo_copy(&path);
 }
