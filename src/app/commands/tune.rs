@@ -121,8 +121,8 @@ pub fn grid_csv(grid: &GridResult) -> String {
 /// optimum with its margins, the grid's best point, the scenario's own (a, b) evaluated, settings),
 /// `tune_contour.png` ([`tune_contour`] of the grid; with `with_v0` the grid is taken at the optimal V0)
 /// and `tune_contour_zoom.png` (a second grid of the same size over +-3 cells about the optimum: the
-/// feasible set is often a thin band). The text files are written atomically (the PNGs too, by
-/// the plot renderer). Returns a human-readable summary.
+/// feasible set is often a thin band). The files are staged in `files` (published together by the
+/// caller). Returns a human-readable summary.
 ///
 /// The (a, b) grid's evaluations (and the scenario's own point) are added to the optimiser's candidate
 /// starts ([`tune_with`]).
@@ -242,12 +242,12 @@ pub fn run_tune_command(
     files.add(&out_dir.join("tune.json"), text.as_bytes())?;
     let png = out_dir.join("tune_contour.png");
     files.add_with(&png, |p| -> Result<(), super::AnyError> {
-        tune_contour(&grid, (opt.a, opt.b), p)?;
+        tune_contour(&grid, opt, p)?;
         Ok(())
     })?;
     let png_zoom = out_dir.join("tune_contour_zoom.png");
     files.add_with(&png_zoom, |p| -> Result<(), super::AnyError> {
-        tune_contour(&zoom_grid, (opt.a, opt.b), p)?;
+        tune_contour(&zoom_grid, opt, p)?;
         Ok(())
     })?;
     let mut s = format!(
