@@ -535,9 +535,10 @@ fn golden_figure() -> Figure {
 /// edge; a moved or missing element changes its pixels by far more.
 const GOLDEN_CHANNEL_TOL: u8 = 26;
 
-/// At most this fraction of the pixels may differ: about 770 of the 97200 here, which is the edge
-/// pixels of a dozen glyphs rasterised differently (a glyph at 16-26 px has 30-60 edge pixels),
-/// whereas shifting the figure's content by one pixel changes several per cent of the pixels.
+/// At most this fraction of the pixels may differ: about 780 of the 97200 here, the edge pixels of a
+/// dozen glyphs rasterised differently (a glyph at 16-26 px has 30-60 edge pixels), whereas moving
+/// the whole figure by one pixel makes 5.6 % (horizontally) and 6.1 % (vertically) of the golden
+/// image's pixels differ by more than [`GOLDEN_CHANNEL_TOL`], seven times this.
 const GOLDEN_MAX_DIFF_FRACTION: f64 = 0.008;
 
 #[test]

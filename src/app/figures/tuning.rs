@@ -129,7 +129,7 @@ fn lighter((r, g, b): (u8, u8, u8)) -> (u8, u8, u8) {
 ///   boundaries of the limits that bind.
 /// - Each limit's boundary (the zero iso-line of its field) has its own colour and dash pattern,
 ///   thick where the other limits are met (there it bounds the feasible region), thin and lighter
-///   elsewhere.
+///   elsewhere; a limit that bounds it nowhere is listed as such, with its thin line.
 /// - The iso-lines of the criterion (viridis from plotters' colour maps, small values dark) are
 ///   drawn only inside the feasible region, at round levels over the criterion's range there.
 /// - The feasible grid nodes are small grey plus signs (the resolution of the region), and the
@@ -190,15 +190,21 @@ pub fn tune_contour(grid: &GridResult, optimum: &Evaluation, path: &Path) -> Res
         let elsewhere = keep_where(&lines, CUT_SAMPLES, |p| -others(p));
         let (r, g, b) = l.color;
         let (lr, lg, lb) = lighter(l.color);
+        // A limit that bounds the region nowhere is listed with its thin line.
+        let (thin_label, thick_label) = if binding.is_empty() {
+            (format!("{} (does not bind)", l.label), String::new())
+        } else {
+            (String::new(), l.label.clone())
+        };
         fig = fig
             .series(
-                Series::new("", join_polylines(&elsewhere))
+                Series::new(thin_label, join_polylines(&elsewhere))
                     .color(lr, lg, lb)
                     .dash(l.dash)
                     .width(1),
             )
             .series(
-                Series::new(l.label.clone(), join_polylines(&binding))
+                Series::new(thick_label, join_polylines(&binding))
                     .color(r, g, b)
                     .dash(l.dash)
                     .width(3),
