@@ -232,14 +232,9 @@ fn ecdf(sorted: &[f64]) -> Vec<(f64, f64)> {
 /// floor, a power of ten at most six decades below the largest value (zeros included),
 /// are drawn at the floor, which the legend says with their count. The percentiles are computed
 /// from the values as they are ([`percentile`](crate::app::studies::monte_carlo::percentile)).
-pub fn monte_carlo(
-    title: &str,
-    mc: &crate::app::studies::monte_carlo::MonteCarlo,
-    path: &Path,
-) -> Result<(), PlotError> {
+pub fn monte_carlo(title: &str, rows: &[[f64; 3]], path: &Path) -> Result<(), PlotError> {
     use crate::app::plot::format_number;
-    use crate::app::studies::monte_carlo::{percentile, reported, REPORTED};
-    let rows: Vec<[f64; 3]> = mc.outcomes.iter().map(reported).collect();
+    use crate::app::studies::monte_carlo::{percentile, REPORTED};
     let figs: Vec<Figure> = REPORTED
         .iter()
         .enumerate()
