@@ -136,7 +136,7 @@ def classify_message(msg: str, leaves, tables, mutated: str, argv) -> tuple[str,
     if mutated:
         mutated_named = bool(word(mutated).search(msg)) or names_key_b(msg, mutated)
         if "." not in mutated and "[" not in mutated:
-            mutated_named = mutated_named or quoted(msg, mutated) or f"{mutated} =" in msg
+            mutated_named = mutated_named or quoted(msg, mutated) or bool(word(mutated + " =").search(msg))
     for k in leaves:
         if "." in k and word(k).search(msg):
             return "A", mutated_named
