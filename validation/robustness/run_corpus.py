@@ -25,9 +25,9 @@ of the `--out` path has been removed from stderr (the corpus names contain key n
 - `A`: a dotted key path of the file (`law.F_max_N`, `paper[2].value`, `fig3.curve[0].m1_kg`, as
   `tomllib` parses the file) occurs as a whole word, or a top-level key of the file in backticks or
   followed by ` =`;
-- `B`: a section of the file (`law`, `paper[2]`) and a key of it, or the mutated key of the manifest
-  (which a deletion removed from the file), both in backticks or brackets (serde's "`system`: missing
-  field `m1_kg`");
+- `B`: a section of the file (`law`, `paper[2]`; quoted or as a whole word) and a key of it (quoted or
+  followed by ` =`), or the same for the mutated key of the manifest (which a deletion removed from the
+  file): serde's "`system`: missing field `m1_kg`", the scenario layer's "paper[0]: bound = ...";
 - `C`: the message locates a syntax error by line (`line N`): the file is not valid TOML;
 - `D`: a `--option` of the command line occurs in it.
 
@@ -126,7 +126,8 @@ def names_key_b(msg: str, key: str) -> bool:
     if sec is None:
         return False
     secs = {sec, re.sub(r"\[\d+\]", "", sec)}
-    return any(quoted(msg, s) for s in secs) and quoted(msg, last)
+    section = any(quoted(msg, s) or word(s).search(msg) for s in secs)
+    return bool(section) and (quoted(msg, last) or bool(word(last + " =").search(msg)))
 
 
 def classify_message(msg: str, leaves, tables, mutated: str, argv) -> tuple[str, bool]:
