@@ -1047,7 +1047,7 @@ fn config(cases: u32) -> proptest::test_runner::Config {
     proptest::test_runner::Config {
         failure_persistence: None,
         max_shrink_iters: 200,
-        max_shrink_time: 180_000,
+        max_shrink_time: 120_000,
         ..common::proptest_config(cases)
     }
 }

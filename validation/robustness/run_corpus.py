@@ -31,6 +31,7 @@ of the `--out` path has been removed from stderr (the corpus names contain key n
 - `C`: the message locates a syntax error by line (`line N`): the file is not valid TOML;
 - `D`: a `--option` of the command line occurs in it.
 
+Column `stderr_bytes` is the length of the message (the classification reads its first and last 32 KiB).
 Column `names_mutated_key` says whether the mutated key itself (the manifest's `key`, dotted, or its
 section and last name by rule B) is named. Flags on messages: `long_number` (a run of 25 or more digits),
 `internal_name` (one of the core's SI names such as `omega`, `n_final`, `t_end`, `m1_0`, not as part of
@@ -70,7 +71,7 @@ RELAY = {"relay27_fig4", "chain_relay27_fig5b"}
 FIELDS = [
     "command", "file", "source", "key", "class", "value", "outcome", "exit", "signal", "wall_s",
     "key_rule", "names_mutated_key", "leftover_files", "tmp_files", "long_number", "internal_name",
-    "stderr",
+    "stderr_bytes", "stderr",
 ]
 INTERNAL = re.compile(
     r"(?<![A-Za-z0-9_.`\[])(omega|n_final|t_end|t0|m1_0|r_earth|rtol|segment|first_min|dt_out|l_end|"
@@ -199,10 +200,17 @@ def run_one(job, args, workroot: Path) -> dict:
     so.close()
     se.close()
     with open(scratch / "stderr", "rb") as f:
+        # the first and the last 32 KiB (a message may echo a 100,000-character line)
         f.seek(0, 2)
         size = f.tell()
-        f.seek(max(0, size - 65536))
-        err = f.read().decode("utf-8", "replace")
+        f.seek(0)
+        head = f.read(32768)
+        if size > 65536:
+            f.seek(size - 32768)
+            head += b"\n[...]\n" + f.read()
+        else:
+            head += f.read()
+        err = head.decode("utf-8", "replace")
     rc = p.returncode
     left = files_under(out) + files_under(cwd)
     tmps = [x for x in left if ".tmp" in x.name]
@@ -243,7 +251,7 @@ def run_one(job, args, workroot: Path) -> dict:
         "signal": signal.Signals(sig).name if sig else "", "wall_s": f"{wall:.3f}", "key_rule": rule,
         "names_mutated_key": int(mutated_named), "leftover_files": len(left), "tmp_files": len(tmps),
         "long_number": int(bool(LONG_NUMBER.search(msg))), "internal_name": int(bool(INTERNAL.search(msg))),
-        "stderr": first[:400],
+        "stderr_bytes": size, "stderr": first[:400],
     }
 
 
@@ -262,6 +270,24 @@ def stratified(rows, n, rng):
             if by[c] and len(out) < n:
                 out.append(by[c].pop())
     return out
+
+
+def reclassify(rows, args):
+    """Apply the key-naming rules again to the stored messages of the exit-1 runs."""
+    cache = {}
+    for r in rows:
+        if r["outcome"] not in ("clean-error", "error-without-key"):
+            continue
+        f = r["file"]
+        if f not in cache:
+            try:
+                cache[f] = key_paths(tomllib.loads((args.corpus / f).read_bytes().decode("utf-8")))
+            except (tomllib.TOMLDecodeError, UnicodeDecodeError, RecursionError, ValueError, OSError):
+                cache[f] = ([], [])
+        leaves, tables = cache[f]
+        rule, named = classify_message(r["stderr"], leaves, tables, r["key"], r["command"].split())
+        r["key_rule"], r["names_mutated_key"] = rule, int(named)
+        r["outcome"] = "clean-error" if rule else "error-without-key"
 
 
 def jobs_of(manifest, args):
@@ -305,7 +331,8 @@ def summary(rows, args, meta) -> str:
     L += [f"Clean errors by rule: " + ", ".join(f"{k} {v}" for k, v in sorted(rules.items())) +
           f"; naming the mutated key itself: {sum(int(r['names_mutated_key']) for r in clean)} of {len(clean)}. "
           f"Messages with a 25-digit number: {sum(int(r['long_number']) for r in rows if r['outcome'] in ('clean-error', 'error-without-key'))}; "
-          f"with an internal name: {sum(int(r['internal_name']) for r in rows if r['outcome'] in ('clean-error', 'error-without-key'))}.", ""]
+          f"with an internal name: {sum(int(r['internal_name']) for r in rows if r['outcome'] in ('clean-error', 'error-without-key'))}; "
+          f"longer than 4 KiB: {sum(1 for r in rows if int(r.get('stderr_bytes') or 0) > 4096)}.", ""]
     L += ["## Slowest clean rejections", "", "| command | file | wall s | message |", "|---|---|---:|---|"]
     for r in sorted(clean, key=lambda r: -float(r["wall_s"]))[:10]:
         L.append(f"| `{r['command']}` | `{r['file']}` | {float(r['wall_s']):.2f} | {md(r['stderr'][:160])} |")
@@ -361,6 +388,9 @@ def main(argv=None) -> int:
     ap.add_argument("--resume", action="store_true", help="keep the rows of results_<label>.csv, run the rest")
     ap.add_argument("--results", type=Path, default=HERE, help="folder of results_<label>.csv and summary_<label>.md")
     ap.add_argument("--summary-only", action="store_true", help="rewrite summary_<label>.md from results_<label>.csv")
+    ap.add_argument("--reclassify", action="store_true",
+                    help="with --summary-only: apply the key-naming rules again to the messages stored in the CSV "
+                         "(their first 400 characters) and rewrite it")
     args = ap.parse_args(argv)
     args.bin = args.bin.resolve()
     args.corpus = args.corpus.resolve()
@@ -375,6 +405,12 @@ def main(argv=None) -> int:
     if args.summary_only:
         with open(res_path, newline="") as f:
             rows = list(csv.DictReader(f))
+        if args.reclassify:
+            reclassify(rows, args)
+            with open(res_path, "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=FIELDS, restval="")
+                w.writeheader()
+                w.writerows(rows)
         meta = {"bin": args.bin, "sha": hashlib.sha256(args.bin.read_bytes()).hexdigest(),
                 "version": subprocess.run([str(args.bin), "--version"], capture_output=True, text=True).stdout.strip(),
                 "n_files": len(manifest), "n_jobs": len(jobs), "start": "(see the run)", "end": "(see the run)",
@@ -392,11 +428,10 @@ def main(argv=None) -> int:
     workroot = Path(tempfile.mkdtemp(prefix=f"td-corpus-{args.label}-"))
     lock = threading.Lock()
     rows = list(done_rows)
-    new_file = not (args.resume and res_path.exists())
-    with open(res_path, "w" if new_file else "a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        if new_file:
-            w.writeheader()
+    with open(res_path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS, restval="")
+        w.writeheader()
+        w.writerows(done_rows)
         with cf.ThreadPoolExecutor(args.workers) as ex:
             futs = [ex.submit(run_one, j, args, workroot) for j in todo]
             for i, fut in enumerate(cf.as_completed(futs), 1):
