@@ -458,7 +458,7 @@ pub fn gravity_difference(mu: f64, r_ref: [f64; 3], q: [f64; 3]) -> [f64; 3] {
 }
 
 /// As [`gravity_difference`], with |r_ref| given (`big`), computed once per right-hand side.
-fn gravity_difference_from(mu: f64, r_ref: [f64; 3], big: f64, q: [f64; 3]) -> [f64; 3] {
+pub(crate) fn gravity_difference_from(mu: f64, r_ref: [f64; 3], big: f64, q: [f64; 3]) -> [f64; 3] {
     let r = [r_ref[0] + q[0], r_ref[1] + q[1], r_ref[2] + q[2]];
     let rn = norm(r);
     let rn3 = rn * rn * rn;

@@ -15,10 +15,12 @@
 //! Links 1..n-2 have fixed rest lengths. The first link (from body 1) has the rest length
 //! l - (sum of the others): it grows as tether is released (paper, text after eq. 30).
 
+pub mod blocktri;
 pub mod equilibrium;
 pub mod forces;
 pub mod insertion;
 pub mod output;
+pub mod rosenbrock;
 pub mod rotating;
 pub mod simulate;
 pub mod verlet;

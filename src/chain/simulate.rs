@@ -14,6 +14,7 @@
 
 use super::forces::{Brake, ChainModel, ConstantBrake, Mechanism, Reference};
 use super::insertion::{insert, InsertionRecord, VelocityRule};
+use super::rosenbrock::{integrate_rosenbrock, Axes, RosenbrockMethod, RosenbrockSettings};
 use super::rotating::integrate_implicit_turning;
 use super::verlet::{integrate_verlet, VerletSettings};
 use super::{idx_l, tolerances, Chain, ChainParams};
@@ -22,6 +23,9 @@ use super::{idx_l, tolerances, Chain, ChainParams};
 /// 1e-3 rad/s) are resolved to (h Omega)^2 ~ 1e-6 even at this step; the chain's stiffness bounds the
 /// step far below it in practice.
 pub const VERLET_H_MAX: f64 = 1.0;
+/// Largest step of the Rosenbrock method in a chain simulation, s: a twentieth of the 105 min orbit
+/// (its error control sets the step far below it in practice).
+pub const ROSENBROCK_H_MAX: f64 = 300.0;
 use crate::control::program::NominalProgram;
 use crate::params::{Orbit, ParamError, SystemParams};
 use crate::solver::{
@@ -142,11 +146,25 @@ pub enum ChainMethod {
         /// Fraction of the stability limit h omega_max = 2.
         fraction: f64,
     },
+    /// A linearly implicit Rosenbrock method written for the chain ([`super::rosenbrock`]): one
+    /// block-tridiagonal factorization per step, error-controlled, in axes turning with the orbit, its
+    /// step size kept through insertions and mechanism switches. Undamped links only.
+    Rosenbrock {
+        /// The method's coefficients.
+        method: RosenbrockMethod,
+        /// Its relative tolerance, in place of the scenario's `rtol` (None: the scenario's).
+        rtol: Option<f64>,
+    },
 }
 
 impl ChainMethod {
     /// The Verlet method's default fraction of its stability limit (validation/CHAIN.md, work-precision).
     pub const VERLET_FRACTION: f64 = 0.5;
+
+    /// The relative tolerance of "rodas3": the loosest of those measured at which RODAS3 meets the
+    /// accuracy bar of issue 14 on the law (24) paper cases at 1 km and 3 km segments, ideal and -20 deg
+    /// (validation/CHAIN.md, "Speed: the linearly implicit method").
+    pub const RODAS3_RTOL: f64 = 3e-6;
 
     /// The default, chosen on the work-precision comparison in `validation/CHAIN.md`: the explicit Tsit45.
     /// On the paper's cases (1-3 km segments) the undamped axial modes are excited at amplitudes far above
@@ -157,7 +175,8 @@ impl ChainMethod {
     pub const DEFAULT: ChainMethod = ChainMethod::Explicit;
 
     /// Parse the scenario's names: "esdirk34", "tr_bdf2", "bdf", "tsit45", "verlet" (at
-    /// [`Self::VERLET_FRACTION`]) with "sparse" or "dense" (used by the implicit methods only).
+    /// [`Self::VERLET_FRACTION`]), "rodas3" (at [`Self::RODAS3_RTOL`]), "ros34pw2" (at the scenario's
+    /// rtol) with "sparse" or "dense" (used by the implicit methods of [`crate::solver`] only).
     pub fn from_names(method: &str, linear: &str) -> Option<ChainMethod> {
         let la = match linear {
             "sparse" => LinearAlgebra::Sparse,
@@ -172,14 +191,28 @@ impl ChainMethod {
             "verlet" => ChainMethod::Verlet {
                 fraction: Self::VERLET_FRACTION,
             },
+            "rodas3" => ChainMethod::Rosenbrock {
+                method: RosenbrockMethod::Rodas3,
+                rtol: Some(Self::RODAS3_RTOL),
+            },
+            "ros34pw2" => ChainMethod::Rosenbrock {
+                method: RosenbrockMethod::Ros34Pw2,
+                rtol: None,
+            },
             _ => return None,
         })
     }
 
-    /// The method without its setting: [`Self::label`], except "Verlet" for every fraction.
+    /// The method without its setting: [`Self::label`], except "Verlet" for every fraction and the
+    /// Rosenbrock methods' name without their tolerance.
     pub fn family(&self) -> String {
         match self {
             ChainMethod::Verlet { .. } => "Verlet".to_string(),
+            ChainMethod::Rosenbrock { method, .. } => ChainMethod::Rosenbrock {
+                method: *method,
+                rtol: None,
+            }
+            .label(),
             m => m.label(),
         }
     }
@@ -201,6 +234,16 @@ impl ChainMethod {
             }
             ChainMethod::Explicit => "Tsit45 (explicit)".to_string(),
             ChainMethod::Verlet { fraction } => format!("Verlet ({fraction} of stability)"),
+            ChainMethod::Rosenbrock { method, rtol } => {
+                let m = match method {
+                    RosenbrockMethod::Rodas3 => "RODAS3",
+                    RosenbrockMethod::Ros34Pw2 => "ROS34PW2",
+                };
+                match rtol {
+                    Some(r) => format!("{m} (rtol {r:e})"),
+                    None => m.to_string(),
+                }
+            }
         }
     }
 }
@@ -436,6 +479,8 @@ pub fn simulate(
     breakpoints.sort_by(f64::total_cmp);
     let f_lo = spec.f_min;
     let e_scale = 1e9;
+    // the Rosenbrock method's step size, kept from one integration to the next
+    let mut h_rosenbrock = 0.0;
     while t < spec.t_end {
         let n = chain.n();
         let il = idx_l(n);
@@ -548,6 +593,29 @@ pub fn simulate(
                     max_steps: settings.max_steps,
                     breakpoints: breakpoints.clone(),
                 },
+                &mut observer,
+            ),
+            ChainMethod::Rosenbrock { method, rtol } => integrate_rosenbrock(
+                &model,
+                Events { roots, count: 3 },
+                &y,
+                (t, spec.t_end),
+                &RosenbrockSettings {
+                    method,
+                    tol: tolerances(
+                        rtol.unwrap_or(spec.rtol),
+                        spec.pos_scale,
+                        spec.vel_scale,
+                        n,
+                        e_scale,
+                    ),
+                    axes: Axes::Turning,
+                    h0: settings.h0,
+                    h_max: ROSENBROCK_H_MAX,
+                    max_steps: settings.max_steps,
+                    breakpoints: breakpoints.clone(),
+                },
+                &mut h_rosenbrock,
                 &mut observer,
             ),
         }
