@@ -95,7 +95,7 @@
 //! refused with an error (use the implicit methods of [`crate::solver`]).
 
 use super::blocktri::BlockTridiagonal;
-use super::forces::{gravity_difference_from, ChainModel, Mechanism, Reference};
+use super::forces::{ChainModel, Mechanism, Reference};
 use super::idx_l;
 use crate::solver::{Control, Events, Outcome, SolverError, StepView, StopReason, Tolerances};
 use nalgebra::{Matrix3, Vector3};
@@ -157,6 +157,9 @@ pub struct Tableau {
     pub t: [f64; MAX_STAGES],
     /// gamma_i = sum_{j <= i} gamma_ij (diagonal included): the weights of h f_t.
     pub gamma_sum: [f64; MAX_STAGES],
+    /// Whether stage i evaluates f at the step's start point (alpha_i = 0 and a_ij = 0 for all j), so
+    /// that the first stage's rates serve again (RODAS3's second stage).
+    pub same_point: [bool; MAX_STAGES],
 }
 
 impl Tableau {
@@ -201,6 +204,10 @@ impl Tableau {
             }
             gamma_sum[i] = gamma + gamma_ij[i][..i].iter().sum::<f64>();
         }
+        let mut same_point = [false; MAX_STAGES];
+        for i in 0..s {
+            same_point[i] = t[i] == 0.0 && a[i][..i].iter().all(|&x| x == 0.0);
+        }
         let mut m = [0.0; MAX_STAGES];
         let mut e = [0.0; MAX_STAGES];
         for j in 0..s {
@@ -223,6 +230,7 @@ impl Tableau {
             e,
             t,
             gamma_sum,
+            same_point,
         }
     }
 
@@ -359,7 +367,7 @@ pub struct RosenbrockStats {
 
 /// The integration axes of one integration: the rate of the turning axes and where the reference point
 /// is.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Frame {
     /// Rate of the axes, rad/s (0: inertial axes).
     omega: f64,
@@ -367,6 +375,8 @@ struct Frame {
     fixed_ref: Option<[f64; 3]>,
     /// Number of points.
     n: usize,
+    /// The last angle turned by and its sine and cosine (the same instant is turned several times).
+    last: std::cell::Cell<(f64, f64, f64)>,
 }
 
 impl Frame {
@@ -377,11 +387,13 @@ impl Frame {
                 omega,
                 fixed_ref: Some([radius, 0.0, 0.0]),
                 n,
+                last: std::cell::Cell::new((0.0, 0.0, 1.0)),
             },
             _ => Self {
                 omega: 0.0,
                 fixed_ref: None,
                 n,
+                last: std::cell::Cell::new((0.0, 0.0, 1.0)),
             },
         }
     }
@@ -402,7 +414,15 @@ impl Frame {
         if self.omega == 0.0 {
             return;
         }
-        let (sn, cs) = (sign * self.omega * t).sin_cos();
+        let angle = sign * self.omega * t;
+        let (a0, s0, c0) = self.last.get();
+        let (sn, cs) = if angle == a0 {
+            (s0, c0)
+        } else {
+            let (sn, cs) = angle.sin_cos();
+            self.last.set((angle, sn, cs));
+            (sn, cs)
+        };
         for v in x[..6 * self.n].chunks_exact_mut(3) {
             let (a, b) = (v[0], v[1]);
             v[0] = cs * a - sn * b;
@@ -417,6 +437,8 @@ struct Geometry {
     inv_mass: Vec<f64>,
     /// Rest lengths of links 1..n-2 (index k - 1), m.
     fixed_rest: Vec<f64>,
+    /// Their inverses, 1/m.
+    inv_fixed_rest: Vec<f64>,
     /// Their sum, m.
     fixed_sum: f64,
 }
@@ -426,6 +448,7 @@ impl Geometry {
         Self {
             inv_mass: model.chain.masses.iter().map(|m| 1.0 / m).collect(),
             fixed_rest: model.chain.fixed_rest.clone(),
+            inv_fixed_rest: model.chain.fixed_rest.iter().map(|l| 1.0 / l).collect(),
             fixed_sum: model.chain.fixed_rest.iter().sum(),
         }
     }
@@ -437,6 +460,35 @@ impl Geometry {
             self.fixed_rest[k - 1]
         }
     }
+}
+
+/// Gravity at r = r_ref + q minus that at r_ref (m/s^2), the Encke-type formula of
+/// [`super::forces::gravity_difference`] with two divisions instead of five (`big` = |r_ref|,
+/// `inv_big3` = 1 / |r_ref|^3, both 0 for an absolute reference).
+#[inline(always)]
+fn gravity_difference_fast(mu: f64, rr: [f64; 3], big: f64, inv_big3: f64, q: &[f64]) -> [f64; 3] {
+    let r = [rr[0] + q[0], rr[1] + q[1], rr[2] + q[2]];
+    let rn2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    let rn = rn2.sqrt();
+    let inv_rn3 = 1.0 / (rn2 * rn);
+    if big == 0.0 {
+        return [
+            -mu * r[0] * inv_rn3,
+            -mu * r[1] * inv_rn3,
+            -mu * r[2] * inv_rn3,
+        ];
+    }
+    // R^2 - |r|^2, R - |r|, R^3 - |r|^3, and 1/|r|^3 - 1/R^3 = (R^3 - |r|^3) / (|r|^3 R^3)
+    let d2 = -(2.0 * (rr[0] * q[0] + rr[1] * q[1] + rr[2] * q[2])
+        + (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
+    let d1 = d2 / (big + rn);
+    let d3 = d1 * (big * big + big * rn + rn2);
+    let diff = d3 * inv_rn3 * inv_big3;
+    [
+        -mu * (q[0] * inv_rn3 + rr[0] * diff),
+        -mu * (q[1] * inv_rn3 + rr[1] * diff),
+        -mu * (q[2] * inv_rn3 + rr[2] * diff),
+    ]
 }
 
 /// The vector from point k to point k+1 and its length.
@@ -464,13 +516,16 @@ fn rates(
     let c = model.params.stiffness;
     let rr = frame.r_ref(model, t);
     let big = (rr[0] * rr[0] + rr[1] * rr[1] + rr[2] * rr[2]).sqrt();
-    for (k, (yk, dk)) in y[..6 * n]
+    let inv_big3 = if big == 0.0 {
+        0.0
+    } else {
+        1.0 / (big * big * big)
+    };
+    for (yk, dk) in y[..6 * n]
         .chunks_exact(6)
         .zip(dy[..6 * n].chunks_exact_mut(6))
-        .enumerate()
     {
-        let _ = k;
-        let g = gravity_difference_from(mu, rr, big, [yk[0], yk[1], yk[2]]);
+        let g = gravity_difference_fast(mu, rr, big, inv_big3, yk);
         dk[0] = yk[3];
         dk[1] = yk[4];
         dk[2] = yk[5];
@@ -485,9 +540,13 @@ fn rates(
         if !taut[k] {
             continue;
         }
-        let rest = geo.rest(k, first_rest);
+        let inv_rest = if k == 0 {
+            1.0 / first_rest
+        } else {
+            geo.inv_fixed_rest[k - 1]
+        };
         let (dr, d) = link_vector(y, k);
-        let tk = c * (d / rest - 1.0);
+        let tk = c * (d * inv_rest - 1.0);
         if k == 0 {
             t0 = tk;
         }
@@ -530,7 +589,8 @@ fn rates(
 }
 
 /// The chain's rates in the model's inertial axes with the links' taut or slack status given: the
-/// model's right-hand side ([`ChainModel::rhs`], to round-off when `taut[k]` is link k's status at `y`),
+/// model's right-hand side ([`ChainModel::rhs`] to round-off when `taut[k]` is link k's status at `y`;
+/// not bitwise: gravity and the links are computed with fewer divisions),
 /// except that a link marked taut pulls with c (d / l_k - 1) even when d < l_k (the linear law extended
 /// into compression) and a link marked slack does not pull. [`integrate_rosenbrock`] freezes the
 /// statuses within a step (module documentation). Undamped links only (the damping is ignored).
@@ -847,6 +907,40 @@ fn damping_error(damping: f64) -> SolverError {
     }
 }
 
+/// out = base + sum_j c_j u_j, with u_j the j-th block of `len = out.len()` values of `u`, in one pass.
+fn combine(out: &mut [f64], base: &[f64], u: &[f64], c: &[f64]) {
+    let len = out.len();
+    let blk = |j: usize| &u[j * len..(j + 1) * len];
+    match *c {
+        [] => out.copy_from_slice(base),
+        [c0] => {
+            for ((o, b), x0) in out.iter_mut().zip(base).zip(blk(0)) {
+                *o = b + c0 * x0;
+            }
+        }
+        [c0, c1] => {
+            for (((o, b), x0), x1) in out.iter_mut().zip(base).zip(blk(0)).zip(blk(1)) {
+                *o = b + c0 * x0 + c1 * x1;
+            }
+        }
+        [c0, c1, c2] => {
+            for ((((o, b), x0), x1), x2) in
+                out.iter_mut().zip(base).zip(blk(0)).zip(blk(1)).zip(blk(2))
+            {
+                *o = b + c0 * x0 + c1 * x1 + c2 * x2;
+            }
+        }
+        _ => {
+            out.copy_from_slice(base);
+            for (j, cj) in c.iter().enumerate() {
+                for (o, x) in out.iter_mut().zip(blk(j)) {
+                    *o += cj * x;
+                }
+            }
+        }
+    }
+}
+
 /// Cubic Hermite interpolation between (y0, f0) and (y1, f1) over a step of length h, at fraction s.
 fn hermite_into(h: f64, y0: &[f64], f0: &[f64], y1: &[f64], f1: &[f64], s: f64, out: &mut [f64]) {
     let (s2, s3) = (s * s, s * s * s);
@@ -976,11 +1070,13 @@ where
     let mut u = vec![0.0; s * len];
     let mut ys = vec![0.0; len];
     let mut r = vec![0.0; len];
-    let mut err = vec![0.0; len];
+    let mut fs = vec![0.0; len];
     let mut y1 = vec![0.0; len];
     let mut f1 = vec![0.0; len];
     let mut yq = vec![0.0; len];
     let mut ft = vec![0.0; len];
+    // whether f_t has entries beyond those of the brake (V_l, W_brake)
+    let ft_dense = !frame.autonomous_gravity(model);
     // root functions then link gaps, at the step's start, end and a trial point
     let mut g0 = vec![0.0; nr + nl];
     let mut g1 = vec![0.0; nr + nl];
@@ -1108,56 +1204,46 @@ where
         }
         // stages
         for i in 0..s {
-            if i > 0 {
-                ys.copy_from_slice(&y);
-                for j in 0..i {
-                    let a = tab.a[i][j];
-                    if a != 0.0 {
-                        for (yv, uv) in ys.iter_mut().zip(&u[j * len..(j + 1) * len]) {
-                            *yv += a * uv;
-                        }
-                    }
-                }
+            let mut coef = [0.0; MAX_STAGES];
+            if i > 0 && !tab.same_point[i] {
+                combine(&mut ys, &y, &u, &tab.a[i][..i]);
                 let ti = (t + tab.t[i] * step_h).min(t_stage_max);
-                rates(model, &geo, &frame, ti, &ys, &taut, &mut r);
-            } else {
-                r.copy_from_slice(&f);
+                rates(model, &geo, &frame, ti, &ys, &taut, &mut fs);
             }
+            let fi = if i > 0 && !tab.same_point[i] { &fs } else { &f };
             for j in 0..i {
-                let cc = tab.c[i][j] / step_h;
-                if cc != 0.0 {
-                    for (rv, uv) in r.iter_mut().zip(&u[j * len..(j + 1) * len]) {
-                        *rv += cc * uv;
-                    }
-                }
+                coef[j] = tab.c[i][j] / step_h;
             }
+            combine(&mut r, fi, &u, &coef[..i]);
             let gh = tab.gamma_sum[i] * step_h;
-            for (rv, fv) in r.iter_mut().zip(&ft) {
-                *rv += gh * fv;
+            if ft_dense {
+                for (rv, fv) in r.iter_mut().zip(&ft) {
+                    *rv += gh * fv;
+                }
+            } else {
+                r[il + 1] += gh * ft[il + 1];
+                r[il + 2] += gh * ft[il + 2];
             }
             sys.solve(&r, &mut u[i * len..(i + 1) * len]);
         }
-        y1.copy_from_slice(&y);
-        err.fill(0.0);
-        for i in 0..s {
-            let (m, e) = (tab.m[i], tab.e[i]);
-            for ((yv, ev), uv) in y1
-                .iter_mut()
-                .zip(err.iter_mut())
-                .zip(&u[i * len..(i + 1) * len])
-            {
-                *yv += m * uv;
-                *ev += e * uv;
+        combine(&mut y1, &y, &u, &tab.m[..s]);
+        let mut sum = 0.0;
+        let mut finite = true;
+        {
+            let (u0, rest) = u.split_at(len);
+            let (u1, rest) = rest.split_at(len);
+            let (u2, u3) = rest.split_at(len);
+            let e = tab.e;
+            for k in 0..len {
+                let ek = e[0] * u0[k] + e[1] * u1[k] + e[2] * u2[k] + e[3] * u3[k];
+                let w = atol[k] + rtol * y[k].abs().max(y1[k].abs());
+                let q = ek / w;
+                sum += q * q;
+                finite &= y1[k].is_finite();
             }
         }
-        let mut sum = 0.0;
-        for k in 0..len {
-            let w = atol[k] + rtol * y[k].abs().max(y1[k].abs());
-            let q = err[k] / w;
-            sum += q * q;
-        }
         let en = (sum / len as f64).sqrt();
-        if !en.is_finite() || y1.iter().any(|v| !v.is_finite()) {
+        if !en.is_finite() || !finite {
             stats.rejected += 1;
             hh = 0.25 * step_h;
             rejected_last = true;
