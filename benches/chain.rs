@@ -1,6 +1,10 @@
 //! The distributed model (issue 5 targets): the law (24) paper case with 1 km segments (31 points, about
 //! four orbits, the default method and Verlet), and the cost per simulated second of a deployed,
-//! librating chain against the number of points (n = 11 to 241) for each method.
+//! librating chain against the number of points (n = 11 to 241) for each method. Issue 14: the paper
+//! cases of the peers' table (law 24 with 1 km and 3 km segments, the relay law 27 with 3 km, ideal
+//! separation) with the linearly implicit RODAS3 (`chain::rosenbrock`) beside Verlet and Tsit45, and the
+//! cost of the deploying law (24) case against the number of points (segments 3 km to 125 m, n = 11 to
+//! 241) with RODAS3.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
@@ -8,15 +12,90 @@ use std::path::Path;
 use tether_deploy::chain::equilibrium::{evenly_spaced_radii, radial_equilibrium, Orientation};
 use tether_deploy::chain::forces::{ChainModel, Mechanism, Reference};
 use tether_deploy::chain::rotating::integrate_implicit_turning;
+use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::chain::simulate::VERLET_H_MAX;
 use tether_deploy::chain::verlet::{integrate_verlet, VerletSettings};
 use tether_deploy::chain::{tolerances, Chain, ChainParams};
+use tether_deploy::scenario::ChainScenario;
 use tether_deploy::scenario::Scenario;
 use tether_deploy::solver::{
     integrate, integrate_implicit, integrate_implicit_with_pattern, Control, Events,
     ImplicitMethod, LinearAlgebra, Settings,
 };
 use tether_deploy::studies::{run_case, Variant};
+
+/// A paper scenario with ideal separation.
+fn ideal(file: &str) -> ChainScenario {
+    let mut cs = Scenario::load(Path::new(file)).unwrap().chain().unwrap();
+    cs.separation.d_theta = cs.nominal.initial.theta;
+    cs
+}
+
+/// The peers' table of issue 14: each paper case with RODAS3 at its default tolerance, Verlet at
+/// fraction 0.25 and Tsit45 at the scenario's rtol 1e-7 (the relay law and the 3 km law (24) case; the
+/// 1 km case's Verlet and Tsit45 are in `chain_paper_case`).
+fn bench_issue14_cases(c: &mut Criterion) {
+    let mut g = c.benchmark_group("chain_issue14");
+    g.sample_size(10);
+    let rodas3 = ChainMethod::from_names("rodas3", "sparse").unwrap();
+    let verlet = ChainMethod::Verlet { fraction: 0.25 };
+    for (name, file, seg, methods) in [
+        (
+            "law24_ideal_1km",
+            "paper-cases/chain_law24_fig5a.toml",
+            1000.0,
+            vec![("rodas3", rodas3)],
+        ),
+        (
+            "law24_ideal_3km",
+            "paper-cases/chain_law24_fig5a.toml",
+            3000.0,
+            vec![
+                ("rodas3", rodas3),
+                ("verlet_0.25", verlet),
+                ("tsit45", ChainMethod::Explicit),
+            ],
+        ),
+        (
+            "relay27_ideal_3km",
+            "paper-cases/chain_relay27_fig5b.toml",
+            3000.0,
+            vec![
+                ("rodas3", rodas3),
+                ("verlet_0.25", verlet),
+                ("tsit45", ChainMethod::Explicit),
+            ],
+        ),
+    ] {
+        for (label, method) in methods {
+            let mut case = ideal(file);
+            case.spec = Variant::Segment(seg).apply(&case).unwrap().0;
+            case.spec.method = method;
+            g.bench_function(format!("{name}_{label}"), |b| {
+                b.iter(|| black_box(run_case(&case, &Variant::Base, false).unwrap().steps))
+            });
+        }
+    }
+    g.finish();
+}
+
+/// Cost of the deploying law (24) paper case (ideal separation, to the program's end, with its
+/// insertions) against the number of points, with RODAS3 at its default tolerance: segments 3 km, 1 km,
+/// 500 m, 250 m, 125 m (n = 11, 31, 61, 121, 241).
+fn bench_deploying_scaling(c: &mut Criterion) {
+    let mut g = c.benchmark_group("chain_deploying_law24_rodas3");
+    g.sample_size(10);
+    g.warm_up_time(std::time::Duration::from_secs(1));
+    let mut cs = ideal("paper-cases/chain_law24_fig5a.toml");
+    cs.spec.method = ChainMethod::from_names("rodas3", "sparse").unwrap();
+    for seg in [3000.0, 1000.0, 500.0, 250.0, 125.0] {
+        let n = (30e3 / seg) as usize + 1;
+        g.bench_with_input(BenchmarkId::from_parameter(n), &seg, |b, &seg| {
+            b.iter(|| black_box(run_case(&cs, &Variant::Segment(seg), false).unwrap().steps))
+        });
+    }
+    g.finish();
+}
 
 fn bench_paper_case(c: &mut Criterion) {
     let mut cs = Scenario::load(Path::new("paper-cases/chain_law24_fig5a.toml"))
@@ -194,5 +273,11 @@ fn bench_scaling(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_paper_case, bench_scaling);
+criterion_group!(
+    benches,
+    bench_paper_case,
+    bench_scaling,
+    bench_issue14_cases,
+    bench_deploying_scaling
+);
 criterion_main!(benches);

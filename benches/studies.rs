@@ -1,8 +1,9 @@
 //! The studies (issue 6 targets): the full convergence study of the law (24) paper case (segments 3, 2,
 //! 1, 0.5, 0.25 km, ideal and -20 deg, in parallel on this machine's cores), and Monte Carlo runs with 3 km
 //! segments (the target is 1000 runs in 2 minutes; 50 runs are timed here and the cost is linear in the
-//! number of runs, each run being independent). Each with the default method (Tsit45) and with the Verlet
-//! method at fraction 0.25 (`--method verlet --verlet-fraction 0.25` of the commands; validation/CHAIN.md).
+//! number of runs, each run being independent). Each with the default method (Tsit45), with the Verlet
+//! method at fraction 0.25 (`--method verlet --verlet-fraction 0.25` of the commands) and with the
+//! linearly implicit RODAS3 (`--method rodas3`; validation/CHAIN.md).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -25,6 +26,7 @@ fn bench_convergence(c: &mut Criterion) {
     for (label, method) in [
         ("tsit45", None),
         ("verlet_0.25", Some(ChainMethod::Verlet { fraction: 0.25 })),
+        ("rodas3", ChainMethod::from_names("rodas3", "sparse")),
     ] {
         let mut base = law24();
         if let Some(m) = method {

@@ -183,6 +183,7 @@ impl Tableau {
             g[i][i] = gamma;
         }
         let mut gi = [[0.0; MAX_STAGES]; MAX_STAGES];
+        #[allow(clippy::needless_range_loop)] // forward substitution, column by column
         for col in 0..s {
             for i in col..s {
                 let mut acc = if i == col { 1.0 } else { 0.0 };
@@ -234,7 +235,9 @@ impl Tableau {
         }
     }
 
-    /// The tableau of `method`, coefficients as published (sources in the module documentation).
+    /// The tableau of `method`, coefficients as published (sources in the module documentation; those
+    /// of ROS34PW2 with the 20 digits of the paper, which f64 rounds).
+    #[allow(clippy::excessive_precision)]
     pub fn of(method: RosenbrockMethod) -> Self {
         match method {
             RosenbrockMethod::Rodas3 => Self::new(
@@ -319,9 +322,9 @@ impl Tableau {
         let mut x = [(0.0, 0.0); MAX_STAGES];
         for i in 0..s {
             let mut acc = (1.0, 0.0);
-            for j in 0..i {
+            for (j, xj) in x[..i].iter().enumerate() {
                 let bij = self.alpha[i][j] + self.gamma_ij[i][j];
-                let p = mul(z, x[j]);
+                let p = mul(z, *xj);
                 acc = (acc.0 + bij * p.0, acc.1 + bij * p.1);
             }
             x[i] = div(acc, (1.0 - self.gamma * z.0, -self.gamma * z.1));
@@ -536,10 +539,7 @@ fn rates(
     let il = idx_l(n);
     let first_rest = y[il] - geo.fixed_sum;
     let mut t0 = 0.0;
-    for k in 0..n - 1 {
-        if !taut[k] {
-            continue;
-        }
+    for (k, _) in taut.iter().enumerate().filter(|(_, &st)| st) {
         let inv_rest = if k == 0 {
             1.0 / first_rest
         } else {
@@ -1211,8 +1211,8 @@ where
                 rates(model, &geo, &frame, ti, &ys, &taut, &mut fs);
             }
             let fi = if i > 0 && !tab.same_point[i] { &fs } else { &f };
-            for j in 0..i {
-                coef[j] = tab.c[i][j] / step_h;
+            for (cf, cij) in coef.iter_mut().zip(&tab.c[i][..i]) {
+                *cf = cij / step_h;
             }
             combine(&mut r, fi, &u, &coef[..i]);
             let gh = tab.gamma_sum[i] * step_h;

@@ -1,0 +1,124 @@
+//! Accuracy and time of the chain methods on the paper cases against a tight reference (issue 14), the
+//! source of the tables of `validation/CHAIN.md`, "Speed: the linearly implicit method":
+//! `cargo run --release --example chain_fast_accuracy -- CASE SEGMENT_KM DTHETA_DEG METHOD:SETTING...`
+//! with CASE `law24`, `relay` or a scenario file, the in-plane separation error DTHETA_DEG, and
+//! METHOD:SETTING a method name of `ChainMethod::from_names` with its relative tolerance (`tsit45:1e-10`,
+//! `rodas3:3e-6`) or, for Verlet, its fraction (`verlet:0.25`). Prints one CSV line per method: wall
+//! time, steps, the paper's measures and the energy balance residual.
+//!
+//! With `TRACK_VS=METHOD:SETTING` it prints instead, for each method, the distance of its end body (relative
+//! to body 1, orbital axes) from that of the given reference method every `TRACK_DT` s (default 1000)
+//! from `TRACK_T0` s (default 250), with the difference of the released lengths: where in time an error is
+//! made (both sample series are interpolated by cubics: the samples after an event are not at the same
+//! times in two runs). With `DAMP=ETA` the links get the damping ETA N s (a diagnostic: a damped
+//! tether is another model).
+use std::path::Path;
+use tether_deploy::chain::simulate::ChainMethod;
+use tether_deploy::scenario::Scenario;
+use tether_deploy::studies::{run_case, Variant};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let file = match args[1].as_str() {
+        "law24" => "paper-cases/chain_law24_fig5a.toml",
+        "relay" => "paper-cases/chain_relay27_fig5b.toml",
+        o => o,
+    };
+    let seg_km: f64 = args[2].parse().unwrap();
+    let dth: f64 = args[3].parse().unwrap();
+    let mut cs = Scenario::load(Path::new(file)).unwrap().chain().unwrap();
+    cs.separation.d_theta = cs.nominal.initial.theta + dth.to_radians();
+    let (spec, _) = Variant::Segment(seg_km * 1e3).apply(&cs).unwrap();
+    cs.spec = spec;
+    if let Ok(d) = std::env::var("DAMP") {
+        let p = cs.spec.params;
+        cs.spec.params =
+            tether_deploy::chain::ChainParams::new(p.mu, p.stiffness, d.parse().unwrap(), p.m_i)
+                .unwrap();
+    }
+    if let Ok(r) = std::env::var("TRACK_VS") {
+        // time history of the end-body difference against a reference method (cubic interpolation of
+        // both sample series at every 500 s)
+        let (rn, rs) = r.split_once(':').unwrap();
+        let run = |name: &str, x: f64| {
+            let mut method = ChainMethod::from_names(name, "sparse").unwrap();
+            let mut rtol = x;
+            if let ChainMethod::Verlet { fraction } = &mut method {
+                *fraction = x;
+                rtol = cs.spec.rtol;
+            }
+            if let ChainMethod::Rosenbrock { rtol: r, .. } = &mut method {
+                *r = None;
+            }
+            let (spec, sep) = Variant::Method(method, rtol).apply(&cs).unwrap();
+            let (_, run) =
+                tether_deploy::chain::output::run_chain_with(&cs, &spec, &sep, |_, _| {}).unwrap();
+            run.samples
+                .iter()
+                .map(|s| (s.t, tether_deploy::chain::output::end_body_relative(s), s.l))
+                .collect::<Vec<_>>()
+        };
+        let interp = |tr: &[(f64, [f64; 3], f64)], t: f64| -> [f64; 4] {
+            let i = tr.partition_point(|p| p.0 <= t).clamp(2, tr.len() - 2);
+            let pts = &tr[i - 2..i + 2];
+            let mut out = [0.0; 4];
+            for (a, pa) in pts.iter().enumerate() {
+                let mut w = 1.0;
+                for (b, pb) in pts.iter().enumerate() {
+                    if a != b {
+                        w *= (t - pb.0) / (pa.0 - pb.0);
+                    }
+                }
+                for (o, v) in out.iter_mut().zip(pa.1.iter().chain([pa.2].iter())) {
+                    *o += w * v;
+                }
+            }
+            out
+        };
+        let reference = run(rn, rs.parse().unwrap());
+        for m in &args[4..] {
+            let (name, set) = m.split_once(':').unwrap();
+            let tr = run(name, set.parse().unwrap());
+            let t_end = tr.last().unwrap().0.min(reference.last().unwrap().0);
+            let mut t = std::env::var("TRACK_T0").map_or(250.0, |v| v.parse().unwrap());
+            println!("{m}");
+            while t < t_end {
+                let a = interp(&tr, t);
+                let b = interp(&reference, t);
+                let d =
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+                println!("  t={t:6.0} |d end body|={d:.4e} dl={:+.3e}", a[3] - b[3]);
+                t += std::env::var("TRACK_DT").map_or(1000.0, |v| v.parse().unwrap());
+            }
+        }
+        return;
+    }
+    println!("method,setting,wall_s,steps,final_dL_m,max_dL_m,end_offset_m,swing_in_deg,swing_out_deg,max_dV,energy_res_J");
+    for m in &args[4..] {
+        let (name, set) = m.split_once(':').unwrap();
+        let x: f64 = set.parse().unwrap();
+        let mut method = ChainMethod::from_names(name, "sparse").unwrap();
+        let mut rtol = x;
+        if let ChainMethod::Verlet { fraction } = &mut method {
+            *fraction = x;
+            rtol = cs.spec.rtol;
+        }
+        if let ChainMethod::Rosenbrock { rtol: r, .. } = &mut method {
+            *r = None;
+        }
+        let o = run_case(&cs, &Variant::Method(method, rtol), false).unwrap();
+        let e = &o.errors;
+        println!(
+            "{name},{set},{:.4},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.3e}",
+            o.wall_s,
+            o.steps,
+            e.final_length_error_m,
+            e.max_length_error_m,
+            e.end_body_offset_m,
+            o.swing.in_plane_rad.to_degrees(),
+            o.swing.out_of_plane_rad.to_degrees(),
+            e.max_rate_error_m_per_s,
+            e.energy_balance_residual_j
+        );
+    }
+}
