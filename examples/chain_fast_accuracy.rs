@@ -10,8 +10,9 @@
 //! to body 1, orbital axes) from that of the given reference method every `TRACK_DT` s (default 1000)
 //! from `TRACK_T0` s (default 250), with the difference of the released lengths: where in time an error is
 //! made (both sample series are interpolated by cubics: the samples after an event are not at the same
-//! times in two runs). With `DAMP=ETA` the links get the damping ETA N s (a diagnostic: a damped
-//! tether is another model).
+//! times in two runs). With `TRACK_MAX=1` as well, one line per method: its wall time and the largest
+//! such distance over the run (every output interval) and at the end, for work-precision. With
+//! `DAMP=ETA` the links get the damping ETA N s (a diagnostic: a damped tether is another model).
 use std::path::Path;
 use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::scenario::Scenario;
@@ -76,9 +77,31 @@ fn main() {
             out
         };
         let reference = run(rn, rs.parse().unwrap());
+        let summary = std::env::var_os("TRACK_MAX").is_some();
+        if summary {
+            println!("method,setting,wall_s,max_end_body_distance_m,final_end_body_distance_m");
+        }
         for m in &args[4..] {
             let (name, set) = m.split_once(':').unwrap();
+            let t0 = std::time::Instant::now();
             let tr = run(name, set.parse().unwrap());
+            let wall = t0.elapsed().as_secs_f64();
+            if summary {
+                // the largest distance over the run, every output interval, and at the end
+                let t_end = tr.last().unwrap().0.min(reference.last().unwrap().0);
+                let dist = |t: f64| {
+                    let (a, b) = (interp(&tr, t), interp(&reference, t));
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+                };
+                let mut t = cs.spec.dt_out;
+                let mut worst = 0.0f64;
+                while t < t_end {
+                    worst = worst.max(dist(t));
+                    t += cs.spec.dt_out;
+                }
+                println!("{name},{set},{wall:.4},{worst:.4e},{:.4e}", dist(t_end));
+                continue;
+            }
             let t_end = tr.last().unwrap().0.min(reference.last().unwrap().0);
             let mut t = std::env::var("TRACK_T0").map_or(250.0, |v| v.parse().unwrap());
             println!("{m}");
