@@ -64,8 +64,8 @@
 //! elimination ([`super::blocktri`]) and the Schur complement of the border (one extra
 //! back-substitution per factorization). The rows J_W of the two work integrals are exact too: with them
 //! the brake's work is integrated as consistently as the state (energy balance residual 2e-2 J at rtol
-//! 1e-5 on the 3 km case, against 1.6 J with the work integrals by the trapezoidal rule at the step ends
-//! and 8e2 J with zero rows). Cost per step: one Jacobian and factorization, O(n), and s right-hand
+//! 1e-5 on the 3 km case, against 1.6 J with the work integrals by the trapezoidal rule at the step ends;
+//! with zero rows, ROS34PW2 in inertial axes overestimated the brake's work by 10 %, 8e2 J). Cost per step: one Jacobian and factorization, O(n), and s right-hand
 //! sides and back-substitutions, O(n) each.
 //!
 //! # The links' one-sided law
