@@ -9,26 +9,39 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 use std::path::Path;
+use tether_deploy::app::studies::{run_case, Variant};
+use tether_deploy::chain::case::ChainCase;
 use tether_deploy::chain::equilibrium::{evenly_spaced_radii, radial_equilibrium, Orientation};
 use tether_deploy::chain::forces::{ChainModel, Mechanism, Reference};
+use tether_deploy::chain::rosenbrock::RosenbrockMethod;
 use tether_deploy::chain::rotating::integrate_implicit_turning;
 use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::chain::simulate::VERLET_H_MAX;
 use tether_deploy::chain::verlet::{integrate_verlet, VerletSettings};
 use tether_deploy::chain::{tolerances, Chain, ChainParams};
-use tether_deploy::scenario::ChainScenario;
 use tether_deploy::scenario::Scenario;
 use tether_deploy::solver::{
     integrate, integrate_implicit, integrate_implicit_with_pattern, Control, Events,
     ImplicitMethod, LinearAlgebra, Settings,
 };
-use tether_deploy::studies::{run_case, Variant};
 
 /// A paper scenario with ideal separation.
-fn ideal(file: &str) -> ChainScenario {
-    let mut cs = Scenario::load(Path::new(file)).unwrap().chain().unwrap();
-    cs.separation.d_theta = cs.nominal.initial.theta;
+fn ideal(file: &str) -> ChainCase {
+    let mut cs = Scenario::load(Path::new(file))
+        .unwrap()
+        .chain()
+        .unwrap()
+        .case;
+    cs.separation = cs.ideal_separation();
     cs
+}
+
+/// RODAS3 at its default tolerance, as `method = "rodas3"` of a scenario.
+fn rodas3() -> ChainMethod {
+    ChainMethod::Rosenbrock {
+        method: RosenbrockMethod::Rodas3,
+        rtol: Some(ChainMethod::RODAS3_RTOL),
+    }
 }
 
 /// The peers' table of issue 14: each paper case with RODAS3 at its default tolerance, Verlet at
@@ -37,7 +50,7 @@ fn ideal(file: &str) -> ChainScenario {
 fn bench_issue14_cases(c: &mut Criterion) {
     let mut g = c.benchmark_group("chain_issue14");
     g.sample_size(10);
-    let rodas3 = ChainMethod::from_names("rodas3", "sparse").unwrap();
+    let rodas3 = rodas3();
     let verlet = ChainMethod::Verlet { fraction: 0.25 };
     for (name, file, seg, methods) in [
         (
@@ -87,7 +100,7 @@ fn bench_deploying_scaling(c: &mut Criterion) {
     g.sample_size(10);
     g.warm_up_time(std::time::Duration::from_secs(1));
     let mut cs = ideal("paper-cases/chain_law24_fig5a.toml");
-    cs.spec.method = ChainMethod::from_names("rodas3", "sparse").unwrap();
+    cs.spec.method = rodas3();
     for seg in [3000.0, 1000.0, 500.0, 250.0, 125.0] {
         let n = (30e3 / seg) as usize + 1;
         g.bench_with_input(BenchmarkId::from_parameter(n), &seg, |b, &seg| {
@@ -101,8 +114,9 @@ fn bench_paper_case(c: &mut Criterion) {
     let mut cs = Scenario::load(Path::new("paper-cases/chain_law24_fig5a.toml"))
         .unwrap()
         .chain()
-        .unwrap();
-    cs.separation.d_theta = cs.nominal.initial.theta;
+        .unwrap()
+        .case;
+    cs.separation = cs.ideal_separation();
     let mut g = c.benchmark_group("chain_paper_case");
     g.sample_size(10);
     g.bench_function("law24_ideal_1km_segments_31_points", |b| {

@@ -2,7 +2,7 @@
 //! source of the tables of `validation/CHAIN.md`, "Speed: the linearly implicit method":
 //! `cargo run --release --example chain_fast_accuracy -- CASE SEGMENT_KM DTHETA_DEG METHOD:SETTING...`
 //! with CASE `law24`, `relay` or a scenario file, the in-plane separation error DTHETA_DEG, and
-//! METHOD:SETTING a method name of `ChainMethod::from_names` with its relative tolerance (`tsit45:1e-10`,
+//! METHOD:SETTING a method name of a scenario (`[chain] method`) with its relative tolerance (`tsit45:1e-10`,
 //! `rodas3:3e-6`) or, for Verlet, its fraction (`verlet:0.25`). Prints one CSV line per method: wall
 //! time, steps, the paper's measures and the energy balance residual.
 //!
@@ -14,9 +14,9 @@
 //! such distance over the run (every output interval) and at the end, for work-precision. With
 //! `DAMP=ETA` the links get the damping ETA N s (a diagnostic: a damped tether is another model).
 use std::path::Path;
+use tether_deploy::app::studies::{run_case, Variant};
 use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::scenario::Scenario;
-use tether_deploy::studies::{run_case, Variant};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -27,8 +27,12 @@ fn main() {
     };
     let seg_km: f64 = args[2].parse().unwrap();
     let dth: f64 = args[3].parse().unwrap();
-    let mut cs = Scenario::load(Path::new(file)).unwrap().chain().unwrap();
-    cs.separation.d_theta = cs.nominal.initial.theta + dth.to_radians();
+    let mut cs = Scenario::load(Path::new(file))
+        .unwrap()
+        .chain()
+        .unwrap()
+        .case;
+    cs.separation.d_theta = cs.deployment.initial.theta + dth.to_radians();
     let (spec, _) = Variant::Segment(seg_km * 1e3).apply(&cs).unwrap();
     cs.spec = spec;
     if let Ok(d) = std::env::var("DAMP") {
@@ -42,7 +46,7 @@ fn main() {
         // both sample series at every 500 s)
         let (rn, rs) = r.split_once(':').unwrap();
         let run = |name: &str, x: f64| {
-            let mut method = ChainMethod::from_names(name, "sparse").unwrap();
+            let mut method = method_named(name);
             let mut rtol = x;
             if let ChainMethod::Verlet { fraction } = &mut method {
                 *fraction = x;
@@ -52,11 +56,16 @@ fn main() {
                 *r = None;
             }
             let (spec, sep) = Variant::Method(method, rtol).apply(&cs).unwrap();
-            let (_, run) =
-                tether_deploy::chain::output::run_chain_with(&cs, &spec, &sep, |_, _| {}).unwrap();
+            let (_, run) = cs.run_with(&spec, &sep, |_, _| {}).unwrap();
             run.samples
                 .iter()
-                .map(|s| (s.t, tether_deploy::chain::output::end_body_relative(s), s.l))
+                .map(|s| {
+                    (
+                        s.t,
+                        tether_deploy::chain::measures::end_body_relative(s),
+                        s.l,
+                    )
+                })
                 .collect::<Vec<_>>()
         };
         let interp = |tr: &[(f64, [f64; 3], f64)], t: f64| -> [f64; 4] {
@@ -120,7 +129,7 @@ fn main() {
     for m in &args[4..] {
         let (name, set) = m.split_once(':').unwrap();
         let x: f64 = set.parse().unwrap();
-        let mut method = ChainMethod::from_names(name, "sparse").unwrap();
+        let mut method = method_named(name);
         let mut rtol = x;
         if let ChainMethod::Verlet { fraction } = &mut method {
             *fraction = x;
@@ -144,4 +153,13 @@ fn main() {
             e.energy_balance_residual_j
         );
     }
+}
+
+/// The chain method of a scenario's `[chain] method` name, with sparse linear algebra and the method's
+/// default setting.
+fn method_named(name: &str) -> ChainMethod {
+    use tether_deploy::scenario::chain::chain_method;
+    use tether_deploy::scenario::schema::{LinearAlgebraName, MethodName};
+    let m: MethodName = name.parse().unwrap_or_else(|e| panic!("{name}: {e}"));
+    chain_method(m, LinearAlgebraName::Sparse, None)
 }

@@ -6,6 +6,7 @@
 //! a paper case.
 
 use nalgebra::{DMatrix, DVector, Matrix3};
+use tether_deploy::app::studies::{run_case, Variant};
 use tether_deploy::chain::blocktri::{BlockTridiagonal, SingularPivot};
 use tether_deploy::chain::forces::{Brake, ChainModel, Mechanism, Reference};
 use tether_deploy::chain::rosenbrock::{
@@ -16,7 +17,6 @@ use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::chain::{idx_l, tolerances, Chain, ChainParams};
 use tether_deploy::scenario::Scenario;
 use tether_deploy::solver::{integrate, Control, Events, LinearAlgebra, Settings, SolverError};
-use tether_deploy::studies::{run_case, Variant};
 
 const MU: f64 = 398600.4418e9;
 const R0: f64 = 6371e3 + 850e3;
@@ -734,9 +734,10 @@ fn val_rosenbrock_deployment_agrees_with_tsit45() {
     let cs = Scenario::parse("non_paper.toml", NON_PAPER)
         .unwrap()
         .chain()
-        .unwrap();
+        .unwrap()
+        .case;
     let reference = run_case(&cs, &Variant::Method(ChainMethod::Explicit, 1e-10), false).unwrap();
-    let rodas3 = ChainMethod::from_names("rodas3", "sparse").unwrap();
+    let rodas3 = method_named("rodas3");
     let ours = run_case(&cs, &Variant::Method(rodas3, cs.spec.rtol), false).unwrap();
     for (name, a, b, floor) in [
         (
@@ -779,13 +780,11 @@ fn val_rosenbrock_deployment_agrees_with_tsit45() {
     assert_eq!(ours.n_points, reference.n_points);
     // the insertions, located as events: the same count, at the same times
     let (spec, sep) = Variant::Method(rodas3, cs.spec.rtol).apply(&cs).unwrap();
-    let (_, run_r) =
-        tether_deploy::chain::output::run_chain_with(&cs, &spec, &sep, |_, _| {}).unwrap();
+    let (_, run_r) = cs.run_with(&spec, &sep, |_, _| {}).unwrap();
     let (spec, sep) = Variant::Method(ChainMethod::Explicit, 1e-10)
         .apply(&cs)
         .unwrap();
-    let (_, run_t) =
-        tether_deploy::chain::output::run_chain_with(&cs, &spec, &sep, |_, _| {}).unwrap();
+    let (_, run_t) = cs.run_with(&spec, &sep, |_, _| {}).unwrap();
     assert_eq!(run_r.insertions.len(), run_t.insertions.len());
     let worst = run_r
         .insertions
@@ -858,4 +857,13 @@ fn val_rosenbrock_refuses_bad_input() {
         run(&params, &s, &y0),
         Err(SolverError::Failed { .. })
     ));
+}
+
+/// The chain method of a scenario's `[chain] method` name, with sparse linear algebra and the method's
+/// default setting.
+fn method_named(name: &str) -> ChainMethod {
+    use tether_deploy::scenario::chain::chain_method;
+    use tether_deploy::scenario::schema::{LinearAlgebraName, MethodName};
+    let m: MethodName = name.parse().unwrap_or_else(|e| panic!("{name}: {e}"));
+    chain_method(m, LinearAlgebraName::Sparse, None)
 }

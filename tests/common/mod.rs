@@ -146,3 +146,86 @@ pub fn chain_direction(nn: usize, dir: usize) -> Vec<f64> {
         })
         .collect()
 }
+
+/// The path of a paper case, `paper-cases/<name>` (e.g. "law24_fig2.toml").
+pub fn case_path(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("paper-cases")
+        .join(name)
+}
+
+/// A paper case, loaded (not yet validated).
+pub fn scenario(name: &str) -> tether_deploy::scenario::Scenario {
+    tether_deploy::scenario::Scenario::load(&case_path(name))
+        .unwrap_or_else(|e| panic!("paper case {name}: {e}"))
+}
+
+/// A nominal paper case, validated.
+pub fn nominal(name: &str) -> tether_deploy::scenario::NominalScenario {
+    scenario(name)
+        .nominal()
+        .unwrap_or_else(|e| panic!("paper case {name}: {e}"))
+}
+
+/// A chain paper case, validated.
+pub fn chain(name: &str) -> tether_deploy::scenario::ChainScenario {
+    scenario(name)
+        .chain()
+        .unwrap_or_else(|e| panic!("paper case {name}: {e}"))
+}
+
+/// The paper's value of `quantity` in a scenario's `[[paper]]` table.
+pub fn paper_value(
+    sc: &tether_deploy::scenario::Scenario,
+    quantity: tether_deploy::scenario::Quantity,
+) -> tether_deploy::scenario::PaperValue {
+    sc.file
+        .paper
+        .iter()
+        .find(|p| p.quantity == quantity)
+        .cloned()
+        .unwrap_or_else(|| panic!("{}: no [[paper]] entry for {}", sc.path, quantity.name()))
+}
+
+/// Our quantities of a chain paper case (the run as written and the one with ideal separation), as
+/// `reproduce` computes them.
+pub fn chain_quantities(
+    cs: &tether_deploy::scenario::ChainScenario,
+) -> std::collections::BTreeMap<tether_deploy::scenario::Quantity, f64> {
+    use tether_deploy::app::chain::{chain_quantities, measures};
+    let case = &cs.case;
+    let (prog, run) = case.run(|_, _| {}).unwrap();
+    let mut ideal = case.clone();
+    ideal.separation = case.ideal_separation();
+    let (_, irun) = ideal.run(|_, _| {}).unwrap();
+    let (ei, si) = measures(&ideal.spec, &prog, &irun);
+    let (ep, sp) = measures(&case.spec, &prog, &run);
+    chain_quantities((&ei, &si), (&ep, &sp))
+}
+
+/// A cheap campaign: the relay chain case with 10 km segments (4 points), 12 runs.
+pub fn campaign_scenario(dir: &std::path::Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(case_path("chain_relay27_fig5b.toml"))
+        .unwrap()
+        .replace("segment_km = 3.0", "segment_km = 10.0")
+        .replace("runs = 1000", "runs = 12");
+    assert!(text.contains("segment_km = 10.0") && text.contains("runs = 12"));
+    std::fs::create_dir_all(dir).unwrap();
+    let p = dir.join("campaign.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// The three outputs of a Monte Carlo in `dir`.
+pub fn mc_outputs(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    ["csv", "json", "png"]
+        .iter()
+        .map(|ext| {
+            let f = dir.join(format!("campaign_monte_carlo.{ext}"));
+            (
+                ext.to_string(),
+                std::fs::read(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display())),
+            )
+        })
+        .collect()
+}
