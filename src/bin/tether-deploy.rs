@@ -361,7 +361,8 @@ fn execute(command: Command) -> Result<String, AnyError> {
 #[derive(clap::Args)]
 struct MethodArgs {
     /// Integration method for every run, replacing the scenario's: tsit45, esdirk34, tr_bdf2, bdf
-    /// (sparse Jacobian) or verlet (the fast fixed-structure method; validation/CHAIN.md).
+    /// (sparse Jacobian), verlet (the fast fixed-structure method), rodas3 (linearly implicit, at its
+    /// own tolerance 3e-6) or ros34pw2 (at the scenario's rtol); validation/CHAIN.md.
     #[arg(long)]
     method: Option<MethodName>,
     /// Fraction of the Verlet method's stability limit, in (0, 1) (with --method verlet; default 0.5).

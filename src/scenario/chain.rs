@@ -8,6 +8,7 @@ use super::schema::{
 use super::{value_err, Scenario, ScenarioError};
 use crate::chain::case::ChainCase;
 use crate::chain::insertion::VelocityRule;
+use crate::chain::rosenbrock::RosenbrockMethod;
 use crate::chain::simulate::{ChainMethod, ChainSpec, Separation};
 use crate::params::ParamError;
 use crate::solver::{ImplicitMethod, LinearAlgebra};
@@ -72,6 +73,14 @@ pub fn chain_method(
         MethodName::Bdf => ChainMethod::Implicit(ImplicitMethod::Bdf, la),
         MethodName::Verlet => ChainMethod::Verlet {
             fraction: fraction.unwrap_or(ChainMethod::VERLET_FRACTION),
+        },
+        MethodName::Rodas3 => ChainMethod::Rosenbrock {
+            method: RosenbrockMethod::Rodas3,
+            rtol: Some(ChainMethod::RODAS3_RTOL),
+        },
+        MethodName::Ros34pw2 => ChainMethod::Rosenbrock {
+            method: RosenbrockMethod::Ros34Pw2,
+            rtol: None,
         },
     }
 }
@@ -164,6 +173,14 @@ impl Scenario {
                 "chain.damping_N_s",
                 params.damping,
                 "must be 0 with method = \"verlet\" (damped links: use an implicit method)",
+            )));
+        }
+        if matches!(method, ChainMethod::Rosenbrock { .. }) && params.damping > 0.0 {
+            return Err(ve(ParamError::new(
+                "chain.damping_N_s",
+                params.damping,
+                "must be 0 with method = \"rodas3\" or \"ros34pw2\" (damped links: use esdirk34, \
+                 tr_bdf2, bdf or tsit45)",
             )));
         }
         for (k, v) in [

@@ -442,6 +442,12 @@ pub enum MethodName {
     Bdf,
     /// Velocity Verlet with the brake's real mode integrated exactly (`chain::verlet`).
     Verlet,
+    /// RODAS3, linearly implicit (Rosenbrock), at its own tolerance
+    /// `ChainMethod::RODAS3_RTOL` (`chain::rosenbrock`; undamped links only).
+    Rodas3,
+    /// ROS34PW2, linearly implicit (Rosenbrock), at the scenario's `rtol` (`chain::rosenbrock`;
+    /// undamped links only).
+    Ros34pw2,
 }
 
 /// Linear algebra of the implicit methods (`[chain] linear_algebra`).
@@ -485,13 +491,16 @@ impl MethodName {
             MethodName::TrBdf2 => "tr_bdf2",
             MethodName::Bdf => "bdf",
             MethodName::Verlet => "verlet",
+            MethodName::Rodas3 => "rodas3",
+            MethodName::Ros34pw2 => "ros34pw2",
         }
     }
 }
 
 impl std::str::FromStr for MethodName {
     type Err = String;
-    /// Parse a name as the scenario file spells it ("tsit45", "esdirk34", "tr_bdf2", "bdf", "verlet"); the
+    /// Parse a name as the scenario file spells it ("tsit45", "esdirk34", "tr_bdf2", "bdf", "verlet",
+    /// "rodas3", "ros34pw2"); the
     /// error lists the accepted names.
     fn from_str(s: &str) -> Result<Self, String> {
         use serde::de::IntoDeserializer;

@@ -369,6 +369,11 @@ pub fn all_methods() -> Vec<ChainMethod> {
         ChainMethod::Implicit(ImplicitMethod::Bdf, LinearAlgebra::Sparse),
         ChainMethod::Implicit(ImplicitMethod::Esdirk34, LinearAlgebra::Dense),
         ChainMethod::Explicit,
+        // at the study's tolerances (not its own default 3e-6)
+        ChainMethod::Rosenbrock {
+            method: crate::chain::rosenbrock::RosenbrockMethod::Rodas3,
+            rtol: None,
+        },
     ]
 }
 
