@@ -11,14 +11,16 @@ use thiserror::Error;
 ///
 /// The message names the field (as the user wrote it, e.g. `m1_0`), the offending value and the range.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("invalid parameter `{field}` = {}: {allowed}", format_value(*.value))]
+#[error("invalid parameter `{field}` = {}: {allowed}", self.value_text())]
 pub struct ParamError {
     /// Name of the field, in the crate's SI naming (`m1_0`, `m2`, `rho`, `mu`, `r_earth`, `altitude`, ...).
     pub field: String,
-    /// The value that was rejected (SI units).
+    /// The value that was rejected (SI units); NaN for a key whose value is not a number ([`Self::written`]).
     pub value: f64,
     /// The allowed range, in words.
     pub allowed: String,
+    /// The value as written, for a key whose value is not a number (a kind, a name); None for numbers.
+    pub written: Option<String>,
 }
 
 impl ParamError {
@@ -28,6 +30,30 @@ impl ParamError {
             field: field.into(),
             value,
             allowed: allowed.into(),
+            written: None,
+        }
+    }
+
+    /// Build an error for a key whose value is not a number (`written` as the file writes it, e.g. a
+    /// `kind`), with what is allowed.
+    pub fn choice(
+        field: impl Into<String>,
+        written: impl Into<String>,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self {
+            field: field.into(),
+            value: f64::NAN,
+            allowed: allowed.into(),
+            written: Some(written.into()),
+        }
+    }
+
+    /// The rejected value for messages: the text as written, or the number ([`format_value`]).
+    pub fn value_text(&self) -> String {
+        match &self.written {
+            Some(w) => format!("\"{w}\""),
+            None => format_value(self.value),
         }
     }
 }

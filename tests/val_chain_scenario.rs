@@ -98,6 +98,20 @@ fn val_input_bad_chain_scenarios_name_the_key() {
             "chain.damping_N_s",
         ),
         (
+            "rodas3_with_damped_links",
+            good.replace(
+                "method = \"tsit45\"",
+                "method = \"rodas3\"\ndamping_N_s = 5.0",
+            ),
+            "chain.damping_N_s",
+        ),
+        (
+            // the law's tensions are positive (the brake's own minimum, chain.F_min_N, may be 0)
+            "zero_law_tension",
+            good.replace("F_min_N = 0.02", "F_min_N = 0.0"),
+            "law.F_min_N",
+        ),
+        (
             "bad_bound",
             good.replace("bound = \"at_most\"", "bound = \"under\""),
             "bound",

@@ -160,3 +160,22 @@ fn val_input_domain_exit_is_an_error_with_context() {
         assert!(msg.contains(part), "lacks {part:?}: {msg}");
     }
 }
+
+#[test]
+fn val_input_non_numeric_values_are_named_as_written() {
+    // a key whose value is a name (a kind) is shown as written, never as "= nan"
+    let e = ParamError::choice(
+        "stop.kind",
+        "time",
+        "tuning needs kind = \"length_and_rate\"",
+    );
+    assert_eq!(
+        e.to_string(),
+        "invalid parameter `stop.kind` = \"time\": tuning needs kind = \"length_and_rate\""
+    );
+    assert!(e.value.is_nan() && e.written.as_deref() == Some("time"));
+    // a number is still shown as a number, nan included (as TOML writes it)
+    assert!(ParamError::new("m2", f64::NAN, "must be finite")
+        .to_string()
+        .contains("= nan"));
+}

@@ -124,6 +124,8 @@ pub const ANGLE_RATE_DEG_PER_S: Range = Range::closed(-10.0, 10.0);
 pub const GAIN_AB: Range = Range::closed(-1e3, 1e3);
 /// Tensions and brake forces, N.
 pub const FORCE_N: Range = Range::closed(0.0, 1e4);
+/// Tensions of a law's program (F_min, F_max of (24)-(27)), N: positive, up to 10 kN.
+pub const TENSION_N: Range = Range::above(0.0, 1e4);
 /// Tether lengths, km: 1 m to 10,000 km.
 pub const LENGTH_KM: Range = Range::closed(1e-3, 1e4);
 /// Rate limits of (25), m/s.

@@ -119,7 +119,7 @@ impl Scenario {
                 check("law.a", *a, GAIN_AB, "a dimensionless gain").map_err(&ve)?;
                 check("law.b", *b, GAIN_AB, "a dimensionless gain").map_err(&ve)?;
                 let f = |k: &str, v: &Option<f64>| -> Result<Option<f64>, ScenarioError> {
-                    v.map(|v| check(k, v, FORCE_N, "up to 10 kN").map_err(&ve))
+                    v.map(|v| check(k, v, TENSION_N, "a tension up to 10 kN").map_err(&ve))
                         .transpose()
                 };
                 let (f_min, f_max) = (f("law.F_min_N", F_min_N)?, f("law.F_max_N", F_max_N)?);
@@ -160,8 +160,8 @@ impl Scenario {
                 L_end_km,
             } => {
                 let l_end = self.end_length(*L_end_km, l0)?;
-                check("law.F_min_N", *F_min_N, FORCE_N, "up to 10 kN").map_err(&ve)?;
-                check("law.F_max_N", *F_max_N, FORCE_N, "up to 10 kN").map_err(&ve)?;
+                check("law.F_min_N", *F_min_N, TENSION_N, "a tension up to 10 kN").map_err(&ve)?;
+                check("law.F_max_N", *F_max_N, TENSION_N, "a tension up to 10 kN").map_err(&ve)?;
                 if F_max_N <= F_min_N {
                     return Err(ve(ParamError::new(
                         "law.F_max_N",
@@ -321,14 +321,17 @@ impl NominalScenario {
             F_min_N, F_max_N, ..
         } = &sc.law_section
         else {
-            return Err(
-                ParamError::new("law.kind", f64::NAN, "tuning needs law kind = \"law24\"").into(),
-            );
+            return Err(ParamError::choice(
+                "law.kind",
+                "relay27",
+                "tuning needs law kind = \"law24\"",
+            )
+            .into());
         };
         let f_min = F_min_N.ok_or_else(|| {
-            ParamError::new(
+            ParamError::choice(
                 "law.F_min_N",
-                f64::NAN,
+                "(missing)",
                 "is required for tuning (the lower limit F_min of (26), applied as the clamp)",
             )
         })?;
@@ -336,9 +339,13 @@ impl NominalScenario {
             delta_l, delta_v, ..
         } = sc.deployment.spec.stop
         else {
-            return Err(ParamError::new(
+            return Err(ParamError::choice(
                 "stop.kind",
-                f64::NAN,
+                match sc.deployment.spec.stop {
+                    StopCondition::Time => "time",
+                    StopCondition::RateZero => "rate_zero",
+                    StopCondition::LengthAndRate { .. } => "length_and_rate",
+                },
                 "tuning needs kind = \"length_and_rate\" (the criterion is the time the stop condition is met)",
             )
             .into());

@@ -233,7 +233,23 @@ pub fn relay_bvp(
             let lo = f_lo.as_ref().map_err(|e| e.to_string())?;
             p.solve_end_time(t, (*lo, f_min * 500.0))
         }
-    }?;
+    }
+    .map_err(|e| -> AnyError {
+        match e {
+            crate::design::relay::RelayError::NoSolution { .. } => format!(
+                "{e}\n  check: {} (or --value), law.F_min_N, law.L_end_km, initial.V0_m_per_s and \
+                 [system] of {}",
+                match given {
+                    RelayGiven::FMax => "law.F_max_N",
+                    RelayGiven::TN => "law.t_n_s",
+                    RelayGiven::EndTime => "the end time",
+                },
+                sc.path
+            )
+            .into(),
+            e => e.into(),
+        }
+    })?;
     let mut text = format!(
         "solution: F_min = {f_min} N, F_max = {:.9} N, t_n = {:.6} s; V = 0 at t = {:.6} s with L = {:.6} m ({} programs)\n",
         sol.end.f_max, sol.end.t_n, sol.end.t_end, sol.end.l_end, sol.evaluations

@@ -137,9 +137,13 @@ pub fn run_tune_command(
 ) -> Result<String, super::AnyError> {
     let sc = Scenario::load(scenario)?;
     if sc.file.kind != ScenarioKind::Nominal {
-        return Err(Box::new(ParamError::new(
+        return Err(Box::new(ParamError::choice(
             "kind",
-            f64::NAN,
+            match sc.file.kind {
+                ScenarioKind::Nominal => "nominal",
+                ScenarioKind::VeCurves => "ve_curves",
+                ScenarioKind::Chain => "chain",
+            },
             "tuning needs a scenario with kind = \"nominal\"",
         )));
     }
