@@ -109,14 +109,14 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
             obj.call_method0("__float__")?.extract::<f64>()?,
         ));
     }
+    if obj.is_none() {
+        return Err(PyTypeError::new_err(format!(
+            "`{key}`: None has no TOML form (leave the key out for its default)"
+        )));
+    }
     Err(PyTypeError::new_err(format!(
-        "`{key}`: a {} has no TOML form (use a dict, list, str, bool, int or float{})",
-        obj.get_type().name()?,
-        if obj.is_none() {
-            "; leave the key out for its default"
-        } else {
-            ""
-        }
+        "`{key}`: a {} has no TOML form (use a dict, list, str, bool, int or float)",
+        obj.get_type().name()?
     )))
 }
 

@@ -1,6 +1,6 @@
 //! The errors of the library as the Python exceptions of `tether_deploy.errors` (pure Python, so that
 //! they can inherit from two bases): every message is the command line's (`error: ...` without the
-//! prefix), and a value error carries the key, the value and the allowed range as attributes.
+//! prefix and the trailing newline), and a value error carries the key, the value and the allowed range as attributes.
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -113,7 +113,8 @@ pub fn run(message: impl std::fmt::Display) -> Failure {
 
 /// The key path a parse message of the scenario layer names: `` `chain.method`: ... `` gives
 /// `chain.method` (and `` `system`: unknown field `m3_kg` `` or ``missing field `m2_kg` `` gives
-/// `system.m3_kg`, `system.m2_kg`); `paper[0].unit = ...` gives `paper[0].unit`; ``missing section
+/// `system.m3_kg`, `system.m2_kg`; `` `system.m3_kg`: unknown field `m3_kg` `` gives `system.m3_kg`); a
+/// section chosen by its `kind` (`[law]`) is named as a whole: a wrong type in it gives `law`; `paper[0].unit = ...` gives `paper[0].unit`; ``missing section
 /// `[law]` `` gives `law`. None when the message names no key (a TOML syntax error).
 pub fn parse_key(message: &str) -> Option<String> {
     let field_in = |rest: &str| {
@@ -128,9 +129,10 @@ pub fn parse_key(message: &str) -> Option<String> {
     if let Some(rest) = message.strip_prefix('`') {
         let end = rest.find("`: ")?;
         let key = &rest[..end];
+        // the path may already end with the field (`system.m3_kg`: ... unknown field `m3_kg`)
         return Some(match field_in(&rest[end + 3..]) {
-            Some(f) => format!("{key}.{f}"),
-            None => key.to_string(),
+            Some(f) if key != f && !key.ends_with(&format!(".{f}")) => format!("{key}.{f}"),
+            _ => key.to_string(),
         });
     }
     if let Some(rest) = message.strip_prefix("missing section `[") {
@@ -158,6 +160,8 @@ pub fn parse_key(message: &str) -> Option<String> {
 }
 
 fn exception(py: Python<'_>, class: &str, message: String, kw: &Bound<'_, PyDict>) -> PyErr {
+    // the TOML parser's messages end with a newline (the command line prints it as is)
+    let message = message.trim_end().to_string();
     let made = py
         .import("tether_deploy.errors")
         .and_then(|m| m.getattr(class))

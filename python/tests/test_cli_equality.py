@@ -3,9 +3,11 @@ exactly the numbers its CSV files print.
 
 How: the command line (target/release/tether-deploy, built from this checkout) and the module run the
 same scenario file; the texts are compared byte for byte, the arrays against `numpy.loadtxt` of the
-command line's CSV bit for bit, and every array value, formatted as Rust formats it (`{:.12e}`), against
-the CSV cell it came from."""
+command line's CSV bit for bit, and every array value, formatted as Rust formats it (`{:.12e}` for the
+runs, `{:.9e}` for the Monte Carlo: the precision is read from the cell), against the CSV cell it came
+from."""
 
+import csv
 import json
 from pathlib import Path
 
@@ -19,11 +21,11 @@ NOMINAL_CASES = ["law24_fig2", "relay27_fig4"]
 CHAIN_CASES = ["chain_law24_fig5a", "chain_relay27_fig5b"]
 
 
-def rust_e(v: float) -> str:
-    """`v` as Rust's `{:.12e}` prints it (no `+`, no leading zeros in the exponent)."""
+def rust_e(v: float, digits: int) -> str:
+    """`v` as Rust's `{:.<digits>e}` prints it (no `+`, no leading zeros in the exponent)."""
     if np.isnan(v):
         return "NaN"
-    m, e = ("%.12e" % v).split("e")
+    m, e = (f"%.{digits}e" % v).split("e")
     return f"{m}e{int(e)}"
 
 
@@ -41,14 +43,19 @@ def check_table(table: td.Table, path: Path) -> None:
     assert ours.shape == ref.shape
     assert np.array_equal(ours.view(np.uint64), ref.view(np.uint64)), "arrays differ in some bit"
     # and each number, printed as the command line prints it, is the cell it came from
-    for row, line in zip(ours, lines[1:]):
-        cells = line.split(",")
+    rows = list(csv.reader(lines[1:]))
+    assert len(rows) == len(ours)
+    for row, cells in zip(ours, rows):
         for j, v in zip(numeric, row):
             cell = cells[j]
-            if "e" in cell or "NaN" in cell:
-                assert rust_e(v) == cell
+            if cell == "":
+                assert np.isnan(v)
+            elif "e" in cell:
+                mantissa = cell.split("e")[0]
+                digits = len(mantissa.split(".")[1]) if "." in mantissa else 0
+                assert rust_e(v, digits) == cell
             else:
-                assert float(cell) == v
+                assert float(cell) == v or (np.isnan(v) and cell.lower() == "nan")
 
 
 def same_files(ours, cli_dir: Path) -> None:
@@ -138,10 +145,10 @@ def test_sweep_is_the_cli(cli, small_chain, tmp_path):
 
 
 def test_convergence_is_the_cli(cli, small_chain, tmp_path):
-    cli("converge", small_chain, "--segments-km", "30,15,10", "--out", tmp_path)
+    cli("converge", small_chain, "--segments-km", "30,15,7.5", "--out", tmp_path)
     rows = (tmp_path / "chain_small_convergence.csv").read_text().splitlines()
-    ideal = td.convergence(small_chain, segments_km=[30, 15, 10], ideal_separation=True)
-    as_written = td.convergence(small_chain, segments_km=[30, 15, 10])
+    ideal = td.convergence(small_chain, segments_km=[30, 15, 7.5], ideal_separation=True)
+    as_written = td.convergence(small_chain, segments_km=[30, 15, 7.5])
     ours = [f"ideal separation,{l}" for l in ideal["outcomes"].to_csv().splitlines()[1:]]
     ours += [f"separation error -20 deg,{l}" for l in as_written["outcomes"].to_csv().splitlines()[1:]]
     assert rows[1:] == ours
@@ -176,3 +183,15 @@ def test_relay_bvp_is_the_cli(cli, tmp_path):
         f"V = 0 at t = {r['t_end_s']:.6f} s with L = {r['L_end_m']:.6f} m ({r['evaluations']} programs)"
     ) in text
     check_table(r["family"], tmp_path / "relay_family.csv")
+
+
+def test_tune_is_the_cli(cli, tmp_path):
+    # the search of `tether-deploy tune` on a 5 x 5 grid: the same optimum, grid and evaluations
+    cli("tune", "paper-cases/law24_fig2.toml", "--grid", "5", "--out", tmp_path)
+    j = json.loads((tmp_path / "tune.json").read_text())
+    t = td.tune(CASES / "law24_fig2.toml", grid=5)
+    assert t["optimum"] == j["optimum"]
+    assert t["scenario_point"] == j["scenario_point"]
+    assert t["grid_best"] == j["grid"]["best"]
+    assert (t["evaluations"], t["criterion"], t["bounds"]) == (j["evaluations"], j["criterion"], j["bounds"])
+    check_table(t["grid"], tmp_path / "tune.csv")

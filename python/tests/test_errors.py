@@ -10,7 +10,8 @@ from conftest import CASES
 
 
 def cli_error(cli, path) -> str:
-    """The command line's error message for `run path`, without its `error: ` prefix."""
+    """The command line's error message for `run path`, without its `error: ` prefix and the newlines
+    after it (the messages of the TOML parser end with one)."""
     r = cli("run", path, "--out", path.parent / "out", check=False)
     assert r.returncode != 0
     assert r.stderr.startswith("error: ")
@@ -75,7 +76,9 @@ def test_wrong_type(cli, tmp_path):
     with pytest.raises(td.ScenarioError) as e:
         td.load(p)
     assert str(e.value) == cli_error(cli, p)
-    assert (e.value.kind, e.value.key) == ("parse", "law.a")
+    # [law] is chosen by its `kind`: the parser names the section, not the key inside it
+    assert (e.value.kind, e.value.key) == ("parse", "law")
+    assert 'invalid type: string "four", expected f64' in str(e.value)
 
 
 def test_missing_section(cli, tmp_path):
@@ -148,7 +151,7 @@ def test_bad_arguments_are_input_errors(small_chain):
         td.convergence(small_chain, segments_km=[10, 5])
     assert e.value.key == "segments"
     with pytest.raises(td.InputError) as e:
-        td.convergence(small_chain, segments_km=[30, 15, 7])
+        td.convergence(small_chain, segments_km=[20, 10, 5])
     assert e.value.key == "segment" and "whole number" in str(e.value)
     with pytest.raises(td.InputError):
         td.monte_carlo_shard(small_chain, 3, 3)

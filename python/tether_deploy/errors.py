@@ -46,7 +46,8 @@ class ScenarioError(InputError):
         path: the scenario's path (or the name given to a scenario from a string or a dict).
         kind: ``"read"`` (the file cannot be read or is not UTF-8), ``"parse"`` (TOML syntax, an unknown
             key, a missing key or section, a wrong type or name: ``key`` is the key path as written, e.g.
-            ``"chain.method"`` or ``"system.m3_kg"``, when the message names one) or ``"value"`` (a value
+            ``"chain.method"`` or ``"system.m3_kg"``, when the message names one; in a section chosen by
+            its ``kind``, such as ``[law]``, the parser names the section only: ``"law"``) or ``"value"`` (a value
             out of range: ``key``, ``value`` (in the key's unit as written) and ``allowed`` are set).
     """
 
