@@ -1,13 +1,15 @@
 //! A table of results: the CSV text the command line writes, and its columns as numpy arrays.
 //!
 //! The arrays are parsed from that very text (Rust's correctly rounded `str::parse::<f64>`), so they hold
-//! exactly the numbers the command line prints (`{:.12e}`, 13 significant digits), and
-//! `numpy.loadtxt` of the command line's file gives the same array bit for bit.
+//! exactly the numbers the command line prints (`{:.12e}`, 13 significant digits, in the runs; `{:.9e}` in
+//! the studies), and `numpy.loadtxt` of the command line's file gives the same array bit for bit. They
+//! are not the unrounded f64 of the computation: the CSV is the reference the Python results equal.
 
 use numpy::{IntoPyArray, PyArray2};
 use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PySlice};
+use std::borrow::Cow;
 
 /// Columns that hold words (the law's or mechanism's mode, an error message, a tuning outcome, a study
 /// case, the modes of a switch); any other column whose cells are not all numbers is text too.
@@ -31,23 +33,26 @@ pub struct Csv {
 }
 
 /// The fields of one CSV line; a field in double quotes may hold commas (the library writes no escaped
-/// quotes: it replaces `"` by `'` in what it quotes).
-fn fields(line: &str) -> Vec<String> {
+/// quotes: it replaces `"` by `'` in what it quotes). Slices of the line unless a field is quoted.
+fn fields(line: &str) -> Vec<Cow<'_, str>> {
+    if !line.contains('"') {
+        return line.split(',').map(Cow::Borrowed).collect();
+    }
     let mut out = Vec::new();
     let mut cur = String::new();
     let mut quoted = false;
     for c in line.chars() {
         match c {
             '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
+            ',' if !quoted => out.push(Cow::Owned(std::mem::take(&mut cur))),
             c => cur.push(c),
         }
     }
-    out.push(cur);
+    out.push(Cow::Owned(cur));
     out
 }
 
-/// Parse the CSV text of one of the library's writers.
+/// Parse the CSV text of one of the library's writers (each cell is parsed once).
 pub fn parse_csv(text: String) -> Result<Csv, String> {
     let mut comment: Vec<&str> = Vec::new();
     let mut lines = text.lines().peekable();
@@ -60,9 +65,15 @@ pub fn parse_csv(text: String) -> Result<Csv, String> {
         }
     }
     let header = lines.next().ok_or("a CSV text without a header")?;
-    let columns = fields(header);
-    let rows: Vec<Vec<String>> = lines.filter(|l| !l.is_empty()).map(fields).collect();
+    let columns: Vec<String> = fields(header).into_iter().map(Cow::into_owned).collect();
     let nc = columns.len();
+    let rows: Vec<Vec<Cow<'_, str>>> = lines.filter(|l| !l.is_empty()).map(fields).collect();
+    // a column is text if it is one of TEXT_COLUMNS or holds a cell that is not a number
+    let mut is_text: Vec<bool> = columns
+        .iter()
+        .map(|c| TEXT_COLUMNS.contains(&c.as_str()))
+        .collect();
+    let mut values = Vec::with_capacity(rows.len() * nc);
     for (i, r) in rows.iter().enumerate() {
         if r.len() != nc {
             return Err(format!(
@@ -71,35 +82,34 @@ pub fn parse_csv(text: String) -> Result<Csv, String> {
                 r.len()
             ));
         }
-    }
-    let is_text: Vec<bool> = (0..nc)
-        .map(|j| {
-            TEXT_COLUMNS.contains(&columns[j].as_str())
-                || rows
-                    .iter()
-                    .any(|r| !r[j].is_empty() && r[j].parse::<f64>().is_err())
-        })
-        .collect();
-    let mut values = Vec::with_capacity(rows.len() * nc);
-    for r in &rows {
         for (j, cell) in r.iter().enumerate() {
             values.push(if is_text[j] || cell.is_empty() {
                 f64::NAN
             } else {
-                cell.parse::<f64>().unwrap_or(f64::NAN)
+                cell.parse::<f64>().unwrap_or_else(|_| {
+                    is_text[j] = true;
+                    f64::NAN
+                })
             });
         }
     }
-    let text_columns = (0..nc)
+    let text_columns: Vec<(usize, Vec<String>)> = (0..nc)
         .filter(|&j| is_text[j])
-        .map(|j| (j, rows.iter().map(|r| r[j].clone()).collect()))
+        .map(|j| (j, rows.iter().map(|r| r[j].to_string()).collect()))
         .collect();
+    // a column found to be text half-way: NaN in its numeric cells too
+    for (j, _) in &text_columns {
+        for i in 0..rows.len() {
+            values[i * nc + j] = f64::NAN;
+        }
+    }
     let comment = if comment.is_empty() {
         None
     } else {
         Some(comment.join("\n"))
     };
     let n = rows.len();
+    drop(rows);
     Ok(Csv {
         text,
         comment,
@@ -124,9 +134,11 @@ pub struct Table {
 
 impl Table {
     /// A table from a parsed CSV (needs the GIL for the array).
-    pub fn new(py: Python<'_>, csv: Csv) -> PyResult<Self> {
+    pub fn new(py: Python<'_>, mut csv: Csv) -> PyResult<Self> {
         let nc = csv.columns.len();
-        let arr = numpy::ndarray::Array2::from_shape_vec((csv.rows, nc), csv.values.clone())
+        // the values move into the array (`csv.values` is not used again)
+        let values = std::mem::take(&mut csv.values);
+        let arr = numpy::ndarray::Array2::from_shape_vec((csv.rows, nc), values)
             .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?
             .into_pyarray(py);
         arr.getattr("flags")?.setattr("writeable", false)?;

@@ -77,8 +77,9 @@ class Table:
     ``data`` is a read-only float64 array of shape (rows, columns), NaN in the text columns and in empty
     cells; ``table["L_m"]`` is one column (a read-only view; a list of str for a text column such as
     ``mode``). The numbers are parsed from the CSV text itself: they are exactly what the command line
-    prints (``{:.12e}``, 13 significant digits), and ``numpy.loadtxt`` of its file gives the same
-    array bit for bit. ``to_csv()`` is that text, byte for byte."""
+    prints (``{:.12e}``, 13 significant digits, in the runs; ``{:.9e}`` in the studies), and
+    ``numpy.loadtxt`` of its file gives the same array bit for bit (they are the printed numbers, not
+    the unrounded doubles of the computation). ``to_csv()`` is that text, byte for byte."""
 
     @property
     def columns(self) -> List[str]:
