@@ -30,6 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::run_nominal, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run_chain, m)?)?;
     m.add_function(wrap_pyfunction!(runs::ve_curves_fn, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::rust_nominal_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(design::a_star, m)?)?;
     m.add_function(wrap_pyfunction!(design::b_star, m)?)?;
     m.add_function(wrap_pyfunction!(design::eigenvalues, m)?)?;

@@ -65,7 +65,16 @@ struct NominalTexts {
     outputs: Outputs,
 }
 
-fn nominal_texts(s: &Scenario) -> Result<NominalTexts, Failure> {
+/// The texts of `tether-deploy run` for a nominal scenario: series, events, comparison, summary.
+struct NominalFiles {
+    series: String,
+    events: String,
+    comparison: Option<String>,
+    summary: String,
+}
+
+/// The run and the texts of its files, all in Rust (what the command line does before it writes them).
+fn nominal_files(s: &Scenario) -> Result<NominalFiles, Failure> {
     use tether_deploy::app::nominal::{
         events_csv, output_times, series_csv, summary_json, NominalResult as R,
     };
@@ -73,29 +82,58 @@ fn nominal_texts(s: &Scenario) -> Result<NominalTexts, Failure> {
     let ns = sc.nominal()?;
     let r = R::run(&ns)
         .map_err(|e| run_failure(tether_deploy::app::commands::explain_nominal(sc, e)))?;
-    let name = sc.name.clone();
-    let series = series_csv(&r.program, &output_times(&r.program, ns.dt_out));
-    let events = events_csv(&r.program);
-    let summary = summary_json(&r, &sc.file.title, &sc.path);
-    let comparison = r
-        .comparison
-        .as_ref()
-        .map(|c| series_csv(c, &output_times(c, ns.dt_out)));
+    Ok(NominalFiles {
+        series: series_csv(&r.program, &output_times(&r.program, ns.dt_out)),
+        events: events_csv(&r.program),
+        summary: summary_json(&r, &sc.file.title, &sc.path),
+        comparison: r
+            .comparison
+            .as_ref()
+            .map(|c| series_csv(c, &output_times(c, ns.dt_out))),
+    })
+}
+
+fn nominal_texts(s: &Scenario) -> Result<NominalTexts, Failure> {
+    let f = nominal_files(s)?;
+    let name = s.sc.name.clone();
     // the files of `run` (app::nominal::stage_nominal), in its order
     let mut outputs = Outputs::default();
-    outputs.add(format!("{name}.csv"), &series);
-    outputs.add(format!("{name}_events.csv"), &events);
-    outputs.add(format!("{name}_summary.json"), &summary);
-    if let Some(c) = &comparison {
+    outputs.add(format!("{name}.csv"), &f.series);
+    outputs.add(format!("{name}_events.csv"), &f.events);
+    outputs.add(format!("{name}_summary.json"), &f.summary);
+    if let Some(c) = &f.comparison {
         outputs.add(format!("{name}_comparison.csv"), c);
     }
     Ok(NominalTexts {
-        series: csv(series)?,
-        events: csv(events)?,
-        comparison: comparison.map(csv).transpose()?,
-        summary,
+        series: csv(f.series)?,
+        events: csv(f.events)?,
+        comparison: f.comparison.map(csv).transpose()?,
+        summary: f.summary,
         name,
         outputs,
+    })
+}
+
+/// A measurement for the binding's cost (python/bench/binding_cost.py): the wall-clock time, s, of each of
+/// `repeats` nominal runs of `scenario` made in Rust alone (the run and the texts of its files, as the
+/// command line makes them, without writing them), timed in Rust without the GIL.
+#[pyfunction]
+#[pyo3(name = "_rust_nominal_seconds")]
+pub fn rust_nominal_seconds(
+    py: Python<'_>,
+    scenario: ScenarioArg<'_>,
+    repeats: usize,
+) -> PyResult<Vec<f64>> {
+    let s = scenario.get(py)?;
+    let sc = s.get();
+    detached(py, || {
+        let mut out = Vec::with_capacity(repeats);
+        for _ in 0..repeats {
+            let t0 = std::time::Instant::now();
+            std::hint::black_box(nominal_files(sc)?);
+            out.push(t0.elapsed().as_secs_f64());
+        }
+        Ok(out)
     })
 }
 
