@@ -81,7 +81,11 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
         return Ok(Value::Boolean(obj.is_truthy()?));
     }
     if obj.is_instance_of::<PyInt>() {
-        return Ok(Value::Integer(obj.extract::<i64>()?));
+        return obj.extract::<i64>().map(Value::Integer).map_err(|_| {
+            pyo3::exceptions::PyOverflowError::new_err(format!(
+                "`{key}`: an int beyond the 64 bits of a TOML integer (write it as a float)"
+            ))
+        });
     }
     if obj.is_instance_of::<PyFloat>() {
         return Ok(Value::Float(obj.extract::<f64>()?));

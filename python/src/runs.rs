@@ -429,7 +429,8 @@ pub fn run<'py>(
     })
 }
 
-/// The v_e curves of Fig. 3 for a `ve_curves` scenario: label -> (L_km, v_e / m2).
+/// The v_e curves of Fig. 3 for a `ve_curves` scenario: label -> (L_km, v_e / m2), the unrounded doubles
+/// (the command line's CSV prints them with `{:.12e}`).
 #[pyfunction]
 #[pyo3(name = "ve_curves")]
 pub fn ve_curves_fn<'py>(

@@ -68,16 +68,14 @@ fn kind_name(k: ScenarioKind) -> &'static str {
 }
 
 /// Set `value` at the dotted `key` of `table` (tables are created on the way; a table value is merged
-/// into an existing table key by key).
-fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> PyResult<()> {
+/// into an existing table key by key); the error says what is wrong with the key.
+fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
     let (head, rest) = match key.split_once('.') {
         Some((h, r)) => (h, Some(r)),
         None => (key, None),
     };
     if head.is_empty() {
-        return Err(PyValueError::new_err(format!(
-            "`{key}`: an empty key (write \"section.key\")"
-        )));
+        return Err("an empty section or key name (write \"section.key\")".into());
     }
     match rest {
         Some(r) => {
@@ -86,9 +84,7 @@ fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> PyResult<(
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
             match entry {
                 toml::Value::Table(t) => set_key(t, r, value),
-                _ => Err(PyValueError::new_err(format!(
-                    "`{head}` is a value, not a section: cannot set `{key}`"
-                ))),
+                _ => Err(format!("`{head}` is a value, not a section")),
             }
         }
         None => {
@@ -143,7 +139,8 @@ impl Scenario {
             let k: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err("the keys of the changes are str"))?;
-            set_key(&mut table, &k, py_to_toml(&v, &k)?)?;
+            set_key(&mut table, &k, py_to_toml(&v, &k)?)
+                .map_err(|e| PyValueError::new_err(format!("`{k}`: {e}")))?;
         }
         let text = toml::to_string(&table).map_err(|e| PyValueError::new_err(e.to_string()))?;
         let path = self.sc.path.clone();

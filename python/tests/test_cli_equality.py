@@ -195,3 +195,16 @@ def test_tune_is_the_cli(cli, tmp_path):
     assert t["grid_best"] == j["grid"]["best"]
     assert (t["evaluations"], t["criterion"], t["bounds"]) == (j["evaluations"], j["criterion"], j["bounds"])
     check_table(t["grid"], tmp_path / "tune.csv")
+
+
+def test_ve_curves_are_the_cli(cli, tmp_path):
+    # the curves are the unrounded doubles: printed as the command line prints them they are its cells
+    cli("run", "paper-cases/ve_fig3.toml", "--out", tmp_path)
+    rows = list(csv.reader((tmp_path / "ve_fig3.csv").read_text().splitlines()))
+    header, body = rows[0], rows[1:]
+    curves = td.ve_curves(CASES / "ve_fig3.toml")
+    assert header[0] == "L_km" and len(header) == 1 + len(curves)
+    for j, (label, (l_km, ratio)) in enumerate(curves.items(), start=1):
+        assert label in header[j]
+        assert [rust_e(v, 12) for v in l_km] == [r[0] for r in body]
+        assert [rust_e(v, 12) for v in ratio] == [r[j] for r in body]

@@ -166,3 +166,28 @@ def test_design_errors():
     relay = CASES / "relay27_fig4.toml"
     with pytest.raises(td.DesignError, match="no relay law"):
         td.relay_bvp(relay, given="f_max", value=0.0201, family=False)
+
+
+def test_bad_changes_and_arguments_name_the_key(small_chain):
+    sc = td.load(CASES / "law24_fig2.toml")
+    with pytest.raises(ValueError, match=r"^`law.a.b`: `a` is a value, not a section$"):
+        sc.with_values({"law.a.b": 1.0})
+    with pytest.raises(ValueError, match="^`law..a`: an empty section or key name"):
+        sc.with_values({"law..a": 1.0})
+    with pytest.raises(OverflowError, match="^`law.a`: an int beyond the 64 bits"):
+        sc.with_values({"law.a": 10**30})
+    with pytest.raises(TypeError, match="not callable"):
+        td.run_chain(small_chain, progress=5)
+    # numbers out of range in the arguments of the design tools and studies are InputErrors
+    with pytest.raises(td.InputError) as e:
+        td.eigenvalues(sc, a=float("nan"))
+    assert e.value.key == "a"
+    with pytest.raises(td.InputError) as e:
+        td.tune(sc, grid=1)
+    assert (e.value.key, e.value.value) == ("grid.na", 1.0)
+    with pytest.raises(td.InputError) as e:
+        td.relay_end_state(CASES / "relay27_fig4.toml", -1.0, 1.0)
+    assert e.value.key == "law.F_max"
+    with pytest.raises(td.InputError) as e:
+        td.sweep(small_chain, "v0", values=[-1.0])
+    assert e.value.value == -1.0

@@ -190,7 +190,8 @@ def run_chain(
     paper's 'ideal separation' run). ``progress(t, t_end)`` in simulated seconds."""
 
 def ve_curves(scenario: ScenarioLike) -> Dict[str, Tuple[FloatArray, FloatArray]]:
-    """The v_e curves of Fig. 3 (a ``ve_curves`` scenario): label -> (L_km, v_e / m2)."""
+    """The v_e curves of Fig. 3 (a ``ve_curves`` scenario): label -> (L_km, v_e / m2), the unrounded
+    doubles (the command line's ``ve_fig3.csv`` prints them with ``{:.12e}``)."""
 
 # --- design tools --------------------------------------------------------------------------------
 
