@@ -2,9 +2,11 @@
 //! the nominal deployment whose program the mechanism follows, the chain settings, the separation and the
 //! time simulated after the program's end. [`ChainCase::run`] builds the program and simulates the chain.
 
+use super::controller::simulate_sampled;
 use super::simulate::{simulate, ChainError, ChainRun, ChainSpec, Separation};
 use crate::control::feedback::Feedback;
 use crate::control::program::{Deployment, NominalProgram};
+use crate::control::sampled::{ControllerSpec, Record};
 use crate::nominal::NominalError;
 use thiserror::Error;
 
@@ -19,6 +21,9 @@ pub struct ChainCase {
     pub separation: Separation,
     /// Time simulated after the nominal program's end, s.
     pub t_extra: f64,
+    /// The sampled controller that flies the law (23), or `None` for the ideal, continuous law (the
+    /// paper's "ideal control").
+    pub controller: Option<ControllerSpec>,
 }
 
 /// Failure of a chain case: its nominal program or its chain simulation.
@@ -67,8 +72,22 @@ impl ChainCase {
         &self,
         spec: &ChainSpec,
         separation: &Separation,
-        mut progress: impl FnMut(f64, f64),
+        progress: impl FnMut(f64, f64),
     ) -> Result<(NominalProgram<'_>, ChainRun), CaseError> {
+        let (prog, run, _) =
+            self.run_controlled(spec, separation, self.controller.as_ref(), progress)?;
+        Ok((prog, run))
+    }
+
+    /// As [`Self::run_with`], with the controller `controller` (`None`: the continuous law) instead of
+    /// the case's; also returns the controller's record of every sample (empty without one).
+    pub fn run_controlled(
+        &self,
+        spec: &ChainSpec,
+        separation: &Separation,
+        controller: Option<&ControllerSpec>,
+        mut progress: impl FnMut(f64, f64),
+    ) -> Result<(NominalProgram<'_>, ChainRun, Vec<Record>), CaseError> {
         let prog = self.deployment.program()?;
         let mut spec = spec.clone();
         spec.t_end = prog.t_end() + self.t_extra;
@@ -79,9 +98,14 @@ impl ChainCase {
             rho: spec.sys.rho(),
         };
         let t_end = spec.t_end;
-        let run = simulate(&spec, &fb, separation, self.deployment.l_end, |t| {
-            progress(t, t_end)
-        })?;
-        Ok((prog, run))
+        let l_end = self.deployment.l_end;
+        let (run, log) = match controller {
+            None => (
+                simulate(&spec, &fb, separation, l_end, |t| progress(t, t_end))?,
+                Vec::new(),
+            ),
+            Some(c) => simulate_sampled(&spec, &fb, c, separation, l_end, |t| progress(t, t_end))?,
+        };
+        Ok((prog, run, log))
     }
 }

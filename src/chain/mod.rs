@@ -8,6 +8,8 @@
 //!   brake, the log of samples, insertions and switches;
 //! - [`verlet`], [`rotating`]: the Verlet integrator and the turning axes of the implicit methods;
 //! - [`equilibrium`]: the exact radial relative equilibrium;
+//! - [`controller`]: the sampled controller of `control::sampled` as the brake (zero-order hold, delay,
+//!   measured values, actuator limits), integrated without stepping across its instants;
 //! - [`case`]: a whole chain case (program + chain + separation) as typed values, and its run;
 //! - [`measures`]: the paper's error measures of a run against its program.
 //!
@@ -22,6 +24,7 @@
 //! l - (sum of the others): it grows as tether is released (paper, text after eq. 30).
 
 pub mod case;
+pub mod controller;
 pub mod equilibrium;
 pub mod forces;
 pub mod insertion;

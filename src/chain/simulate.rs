@@ -12,11 +12,13 @@
 //! - `Locked`: V_l = 0, l fixed (the brake holds); released when the tension T_0 rises through the
 //!   brake force max(F, F_min), to `Release` or `Free` as F compares with F_min.
 
+use super::controller::{FloorBrake, SampledLoop};
 use super::forces::{Brake, ChainModel, ConstantBrake, Mechanism, Reference};
 use super::insertion::{insert, InsertionRecord, VelocityRule};
 use super::rotating::integrate_implicit_turning;
 use super::verlet::{integrate_verlet, VerletSettings};
 use super::{idx_l, tolerances, Chain, ChainParams};
+use crate::control::sampled::{Floor, INSTANT_EPS};
 
 /// Largest step of the Verlet method in a chain simulation, s: the slow dynamics (orbital rate
 /// 1e-3 rad/s) are resolved to (h Omega)^2 ~ 1e-6 even at this step; the chain's stiffness bounds the
@@ -391,6 +393,22 @@ pub fn simulate(
     feedback: &dyn Brake,
     sep: &Separation,
     l_end: f64,
+    progress: impl FnMut(f64),
+) -> Result<ChainRun, ChainError> {
+    simulate_inner(spec, feedback, None, sep, l_end, progress)
+}
+
+/// [`simulate`], with the brake force held by a sampled controller when `ctl` is given
+/// ([`super::controller`]): the integration then stops at every instant of the controller, which acts
+/// there on the true mechanism state, and restarts with the new held force; the brake's minimum is the
+/// controller's passive floor. Without `ctl`, the continuous law `feedback` and the constant minimum
+/// `spec.f_min`, exactly as before the controller existed.
+pub(super) fn simulate_inner(
+    spec: &ChainSpec,
+    feedback: &dyn Brake,
+    mut ctl: Option<&mut SampledLoop<'_>>,
+    sep: &Separation,
+    l_end: f64,
     mut progress: impl FnMut(f64),
 ) -> Result<ChainRun, ChainError> {
     spec.validate(l_end)?;
@@ -406,8 +424,16 @@ pub fn simulate(
         )
         .into());
     }
+    let floor = ctl
+        .as_ref()
+        .map_or(Floor::constant(spec.f_min), |c| c.floor());
+    if let Some(c) = ctl.as_deref_mut() {
+        c.advance(t, y[idx_l(2)], y[idx_l(2) + 1]);
+    }
     // start braking, or at the brake's minimum if the law asks for less (the events only see crossings)
-    let mut mode = if feedback.force(t, y[idx_l(2)], y[idx_l(2) + 1]) < spec.f_min {
+    let held0 = ctl.as_ref().map(|c| c.held());
+    let law0: &dyn Brake = held0.as_ref().map_or(feedback, |h| h as &dyn Brake);
+    let mut mode = if law0.force(t, y[idx_l(2)], y[idx_l(2) + 1]) < floor.at(y[idx_l(2) + 1]) {
         MechanismMode::Free
     } else {
         MechanismMode::Release
@@ -428,7 +454,13 @@ pub fn simulate(
         }
     };
 
-    let free = ConstantBrake(spec.f_min);
+    let free_constant = ConstantBrake(spec.f_min);
+    let free_floor = FloorBrake(floor);
+    let free: &dyn Brake = if ctl.is_some() {
+        &free_floor
+    } else {
+        &free_constant
+    };
     let mut breakpoints = feedback.breakpoints();
     breakpoints.sort_by(f64::total_cmp);
     // samples at the multiples of dt_out and at the program's breakpoints (its switches and its end)
@@ -437,14 +469,26 @@ pub fn simulate(
         .copied()
         .filter(|b| *b > t && *b < spec.t_end)
         .collect();
-    let f_lo = spec.f_min;
     let e_scale = 1e9;
     while t < spec.t_end {
         let n = chain.n();
         let il = idx_l(n);
+        // the law in force over this interval: the continuous one, or the controller's held force until
+        // its next instant (the end of this interval)
+        let held = ctl.as_ref().map(|c| c.held());
+        let law: &dyn Brake = held.as_ref().map_or(feedback, |h| h as &dyn Brake);
+        let t_stop = ctl
+            .as_ref()
+            .map_or(spec.t_end, |c| c.next_instant().min(spec.t_end));
+        // a held force constant over the interval against a constant floor cannot cross it: no root
+        // function that would be zero throughout
+        let fixed_gap = floor.k == 0.0
+            && held
+                .as_ref()
+                .is_some_and(|h| h.actuator.a0 == h.actuator.target);
         let brake: &dyn Brake = match mode {
-            MechanismMode::Release => feedback,
-            _ => &free,
+            MechanismMode::Release => law,
+            _ => free,
         };
         let mech = match mode {
             MechanismMode::Locked => Mechanism::Locked,
@@ -470,18 +514,26 @@ pub fn simulate(
             } else {
                 -1.0
             };
-            let f = feedback.force(tt, yy[il], yy[il + 1]);
+            let f = law.force(tt, yy[il], yy[il + 1]);
             match mode {
                 MechanismMode::Release => {
-                    g[1] = f - f_lo;
+                    g[1] = if fixed_gap {
+                        1.0
+                    } else {
+                        f - floor.at(yy[il + 1])
+                    };
                     g[2] = yy[il + 1];
                 }
                 MechanismMode::Free => {
-                    g[1] = f_lo - f;
-                    g[2] = if f_lo > 0.0 { yy[il + 1] } else { 1.0 };
+                    g[1] = if fixed_gap {
+                        1.0
+                    } else {
+                        floor.at(yy[il + 1]) - f
+                    };
+                    g[2] = if floor.at(0.0) > 0.0 { yy[il + 1] } else { 1.0 };
                 }
                 MechanismMode::Locked => {
-                    g[1] = f.max(f_lo) - model.tension(yy, 0);
+                    g[1] = f.max(floor.at(0.0)) - model.tension(yy, 0);
                     g[2] = 1.0;
                 }
             }
@@ -545,7 +597,7 @@ pub fn simulate(
                 &model,
                 Events { roots, count: 3 },
                 &y,
-                (t, spec.t_end),
+                (t, t_stop),
                 &Settings { linear, ..settings },
                 method,
                 &mut observer,
@@ -554,7 +606,7 @@ pub fn simulate(
                 |tt, yy, dy| model.rhs(tt, yy, dy),
                 Events { roots, count: 3 },
                 &y,
-                (t, spec.t_end),
+                (t, t_stop),
                 &settings,
                 &mut observer,
             ),
@@ -562,7 +614,7 @@ pub fn simulate(
                 &model,
                 Events { roots, count: 3 },
                 &y,
-                (t, spec.t_end),
+                (t, t_stop),
                 &VerletSettings {
                     fraction,
                     h_max: VERLET_H_MAX,
@@ -605,7 +657,7 @@ pub fn simulate(
                 let new = match (mode, index) {
                     (MechanismMode::Release, 1) => MechanismMode::Free,
                     (MechanismMode::Release | MechanismMode::Free, 2) => MechanismMode::Locked,
-                    (MechanismMode::Locked, _) if feedback.force(t, y[il], 0.0) < f_lo => {
+                    (MechanismMode::Locked, _) if law.force(t, y[il], 0.0) < floor.at(0.0) => {
                         MechanismMode::Free
                     }
                     _ => MechanismMode::Release,
@@ -616,6 +668,7 @@ pub fn simulate(
                 run.switches.push((t, mode, new));
                 mode = new;
             }
+            _ if t < spec.t_end && ctl.is_some() => {}
             _ => {
                 // the end: a sample at the final time, unless the grid already has one there
                 let model = ChainModel {
@@ -632,6 +685,45 @@ pub fn simulate(
                     run.samples.push(last);
                 }
                 break;
+            }
+        }
+        // an instant of the controller (the end of the interval, or a root found there): it acts on the
+        // true state, then the mode is decided again for the new held force (a jump of the force is no
+        // crossing the events could see)
+        if let Some(c) = ctl.as_deref_mut() {
+            if t < spec.t_end && t + INSTANT_EPS >= c.next_instant() {
+                let il = idx_l(chain.n());
+                c.advance(t, y[il], y[il + 1]);
+                let (l, v) = (y[il], y[il + 1]);
+                let f = c.held().force(t, l, v);
+                let model = ChainModel {
+                    params: &spec.params,
+                    chain: &chain,
+                    mechanism: Mechanism::Locked,
+                    reference: Reference::Circular {
+                        radius: spec.orbit.radius(),
+                        omega: spec.orbit.omega(),
+                    },
+                };
+                let new = match mode {
+                    MechanismMode::Locked => {
+                        if f.max(floor.at(0.0)) < model.tension(&y, 0) {
+                            if f < floor.at(0.0) {
+                                MechanismMode::Free
+                            } else {
+                                MechanismMode::Release
+                            }
+                        } else {
+                            MechanismMode::Locked
+                        }
+                    }
+                    _ if f < floor.at(v) => MechanismMode::Free,
+                    _ => MechanismMode::Release,
+                };
+                if new != mode {
+                    run.switches.push((t, mode, new));
+                    mode = new;
+                }
             }
         }
     }

@@ -4,3 +4,4 @@
 pub mod feedback;
 pub mod laws;
 pub mod program;
+pub mod sampled;

@@ -248,6 +248,10 @@ impl Scenario {
         };
         spec.validate(l_end).map_err(&ve)?;
         check_step_budget(c, &spec, t_run).map_err(&ve)?;
+        let controller = match &self.file.controller {
+            None => None,
+            Some(cs) => Some(super::controller::to_spec(cs, t_run, f_min).map_err(&ve)?),
+        };
         let initial = &nominal.deployment.initial;
         let separation = Separation {
             v0: initial.l_dot,
@@ -276,6 +280,7 @@ impl Scenario {
                 spec,
                 separation,
                 t_extra,
+                controller,
             },
             law_section: nominal.law_section,
             monte_carlo,

@@ -19,6 +19,7 @@
 
 pub mod chain;
 pub mod claims;
+pub mod controller;
 pub mod hints;
 pub mod limits;
 pub mod nominal;

@@ -422,6 +422,9 @@ pub struct ScenarioFile {
     pub chain: Option<ChainSection>,
     /// `[monte_carlo]` (chain scenarios): distributions of the separation errors.
     pub monte_carlo: Option<MonteCarloSection>,
+    /// `[controller]` (chain scenarios): the sampled controller and brake actuator (absent: ideal).
+    #[serde(default)]
+    pub controller: Option<super::controller::ControllerSection>,
     /// The paper's values.
     #[serde(default)]
     pub paper: Vec<PaperValue>,

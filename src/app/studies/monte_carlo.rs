@@ -5,11 +5,13 @@
 //! Reproducibility: run i draws its sample from its own stream of a ChaCha8 generator seeded with the
 //! scenario's seed (stream i: speed, in-plane angle, out-of-plane angle, redrawing the speed while it is
 //! not positive), so any subset of the runs, on any number of threads or machines, gives the same samples
-//! as the whole study ([`sample`]). A run that fails is recorded with its error, never dropped.
+//! as the whole study ([`sample`]). A run that fails is recorded with its error, never dropped. With a
+//! sampled controller (`[controller]`), run i's measurement noise is stream i of the controller's seed.
 
 use super::{run_case, StudyError, Variant};
 use crate::chain::case::ChainCase;
 use crate::chain::measures::{ChainErrors, Swing};
+use crate::control::sampled::ControllerSpec;
 use crate::params::ParamError;
 use crate::scenario::schema::Distribution;
 pub use crate::scenario::MonteCarloSpec;
@@ -162,7 +164,22 @@ pub fn monte_carlo_runs(
     let runs = samples
         .par_iter()
         .map(|&(index, s)| {
-            let result = match run_case(base, &Variant::Separation(s.0, s.1, s.2), false) {
+            // a sampled controller's noise: stream `index` of its seed (the same on any thread count)
+            let noisy;
+            let case = match &base.controller {
+                Some(c) => {
+                    noisy = ChainCase {
+                        controller: Some(ControllerSpec {
+                            stream: index as u64,
+                            ..*c
+                        }),
+                        ..base.clone()
+                    };
+                    &noisy
+                }
+                None => base,
+            };
+            let result = match run_case(case, &Variant::Separation(s.0, s.1, s.2), false) {
                 Ok(o) => Ok(McResult {
                     errors: o.errors,
                     swing: o.swing,
