@@ -11,8 +11,9 @@ use crate::params::ParamError;
 use serde::Deserialize;
 
 /// The most samples of one run: a sample restarts the integration, so a period too short for the run is
-/// refused (1e6 samples is about a minute of restarts on one core at 31 points).
-pub const MAX_SAMPLES: f64 = 1e6;
+/// refused (measured: 4.2e5 samples of the law (24) paper case take 5 s on one core, so 1e7 samples are
+/// about two minutes).
+pub const MAX_SAMPLES: f64 = 1e7;
 /// The longest delay, in samples (the queue of delayed commands).
 pub const MAX_DELAY_SAMPLES: f64 = 1e4;
 /// Encoder resolution, m per count: up to 100 m (a coarse counter; larger is a unit mistake).
