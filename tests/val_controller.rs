@@ -439,3 +439,23 @@ fn val_controller_bad_keys_are_refused_by_name() {
         common::assert_rejected(name, &text, key);
     }
 }
+
+#[test]
+fn val_controller_study_refuses_bad_periods_and_writes_nothing() {
+    use tether_deploy::app::commands::controller::controller_study;
+    let root = env!("CARGO_MANIFEST_DIR");
+    let f = std::path::PathBuf::from(format!("{root}/paper-cases/chain_relay27_fig5b.toml"));
+    let out = common::tmp("ctl_study_bad");
+    for (periods, history, key) in [
+        (vec![], 10.0, "--periods"),
+        (vec![0.0], 10.0, "--periods"),
+        (vec![f64::NAN], 10.0, "--periods"),
+        (vec![1e3], 10.0, "--periods"),
+        (vec![0.05], 0.0, "--history-s"),
+        (vec![0.05], f64::NAN, "--history-s"),
+    ] {
+        let e = controller_study(&f, Some(out.clone()), &periods, history).unwrap_err();
+        assert!(e.to_string().contains(key), "{e}");
+        assert!(!out.exists(), "nothing written");
+    }
+}

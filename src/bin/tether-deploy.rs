@@ -44,6 +44,27 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The sampled controller on a chain scenario (issue 15): the law (23) sampled at each period,
+    /// beside the ideal loop and the linearised loop's predicted onset; a time history of measured
+    /// against true length and rate (the scenario's [controller], or the shortest period). Writes
+    /// <name>_controller_periods.csv/.png and <name>_controller_history.png.
+    ControllerStudy {
+        /// Chain scenario file.
+        scenario: PathBuf,
+        /// Sampling periods, s (comma-separated).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "0.01,0.02,0.04,0.06,0.07,0.08,0.1,0.2,0.5,1,2,4,8"
+        )]
+        periods: Vec<f64>,
+        /// Length of the time history, s.
+        #[arg(long, default_value_t = 300.0)]
+        history_s: f64,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Linear stability of the end state of law (24) for a scenario (kind = nominal, law = law24): a*, b*
     /// for the scenario's a, the eigenvalues at its (a, b), for both readings of v_e in (24); writes the
     /// stability map of the (a, b) plane (PNG) into the output folder.
@@ -235,6 +256,12 @@ fn execute(command: Command) -> Result<String, AnyError> {
     match command {
         Command::Run { scenario, out } => commands::run(&scenario, out),
         Command::Stability { scenario, out } => commands::stability(&scenario, out),
+        Command::ControllerStudy {
+            scenario,
+            periods,
+            history_s,
+            out,
+        } => commands::controller::controller_study(&scenario, out, &periods, history_s),
         Command::Tune {
             scenario,
             out,

@@ -3,6 +3,7 @@
 //! text the user reads; the binary prints it. Nothing is printed before the files are written.
 
 pub mod campaign;
+pub mod controller;
 pub mod studies;
 pub mod tune;
 

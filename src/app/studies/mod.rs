@@ -7,6 +7,7 @@
 //! variants in parallel with rayon; the result of each variant depends only on its inputs, so results are
 //! identical on one thread or many.
 
+pub mod controller;
 pub mod convergence;
 pub mod monte_carlo;
 pub mod sweep;
