@@ -459,3 +459,57 @@ fn val_controller_study_refuses_bad_periods_and_writes_nothing() {
         assert!(!out.exists(), "nothing written");
     }
 }
+
+#[test]
+fn val_controller_no_step_crosses_an_instant() {
+    // Every sample instant t_k and every application instant t_k + tau (tau = 0.013 s, T_s = 0.05 s,
+    // with a slew-limited actuator) is the end of an accepted step (to 1e-9 s): no step has one inside,
+    // for Tsit45 and Verlet.
+    let case = law24_case();
+    let ctl = ControllerSpec {
+        delay: 0.013,
+        brake_slew: 20.0,
+        ..ControllerSpec::sampled_only(0.05, case.spec.f_min)
+    };
+    for method in [ChainMethod::Explicit, ChainMethod::Verlet { fraction: 0.5 }] {
+        let prog = case.deployment.program().unwrap();
+        let mut spec = case.spec.clone();
+        spec.t_end = prog.t_start() + 100.0;
+        spec.method = method;
+        let fb = Feedback {
+            program: &prog,
+            p_l: spec.gains.0,
+            p_v: spec.gains.1,
+            rho: spec.sys.rho(),
+        };
+        let mut ends = Vec::new();
+        let (_, log) = simulate_sampled(
+            &spec,
+            &fb,
+            &ctl,
+            &case.separation,
+            case.deployment.l_end,
+            |t| ends.push(t),
+        )
+        .unwrap();
+        ends.sort_by(f64::total_cmp);
+        let is_end = |t: f64| {
+            let i = ends.partition_point(|e| *e < t - 1e-9);
+            i < ends.len() && (ends[i] - t).abs() <= 1e-9
+        };
+        let mut checked = 0;
+        for r in &log[1..] {
+            assert!(is_end(r.t), "{}: sample at {} s", method.label(), r.t);
+            if r.t + ctl.delay < spec.t_end {
+                assert!(
+                    is_end(r.t + ctl.delay),
+                    "{}: application at {} s",
+                    method.label(),
+                    r.t + ctl.delay
+                );
+            }
+            checked += 1;
+        }
+        assert_eq!(checked, 1999);
+    }
+}
