@@ -10,11 +10,13 @@ use crate::app::io::{write_atomic, WriteError};
 use crate::app::plot::{render_grid_png, render_png, Figure, PlotError};
 use std::path::Path;
 
+pub mod controller;
 pub mod design;
 pub mod paper;
 pub mod studies;
 pub mod tuning;
 
+pub use controller::{controller_history, controller_periods};
 pub use design::{relay_family, stability_map};
 pub use paper::{fig2, fig3, fig4, fig5};
 pub use studies::{convergence, monte_carlo, sweep, work_precision};
