@@ -64,6 +64,13 @@ make_venv() { # make_venv DIR: a fresh virtual environment (python3-venv install
 }
 
 build_cli() {
+    # .ci/run has just run `cargo test --release`, which builds target/release/tether-deploy from the same
+    # sources (with the dev-dependencies' features unified in, which is why a plain `cargo build` would
+    # recompile every shared dependency: ~2 min here); it says so with TETHER_CLI_PREBUILT=1
+    if [[ "${TETHER_CLI_PREBUILT:-0}" == 1 && -x target/release/tether-deploy ]]; then
+        echo "python/ci.sh: using the CLI that cargo test --release built: target/release/tether-deploy"
+        return 0
+    fi
     cargo build --release --locked --bin tether-deploy
 }
 

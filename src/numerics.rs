@@ -9,6 +9,8 @@
 //!   not finite (the relay boundary-value problem, event location in the Verlet integrator).
 //! - [`hermite`]: the cubic Hermite interpolant of two values and two derivatives on one interval (dense
 //!   output of the nominal program and of the Verlet integrator).
+//! - [`clip_step`]: a proposed step shortened to land on the next breakpoint and on the end time, without
+//!   leaving a sliver of a step (the Verlet and Rosenbrock chain integrators).
 
 /// Bisection of `[lo, hi]` on a predicate that is false at `lo` and true at `hi`, until
 /// `hi - lo <= tol(hi)`. Returns the final bracket `(lo, hi)`: `pred(lo)` is false and `pred(hi)` true
@@ -190,5 +192,78 @@ mod tests {
     fn bisect_keeps_the_predicate_bracket() {
         let (lo, hi) = bisect::<()>(0.0, 1.0, |_| 1e-12, |x| Ok(x > 0.3)).unwrap();
         assert!(lo <= 0.3 && hi > 0.3 && hi - lo <= 1e-12);
+    }
+}
+
+/// A step of a one-step integrator after [`clip_step`]: its size `h`, its end `t1`, the breakpoint it ends on
+/// (if any) and whether it is the last step of the interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClippedStep {
+    /// The step size, s (`t1 - t` up to round-off; `t_end - t` for the last step).
+    pub h: f64,
+    /// The step's end time, s: exactly `t_end` for the last step, exactly the breakpoint when it ends on one.
+    pub t1: f64,
+    /// The breakpoint the step ends on (`None` for the last step, which ends on `t_end`).
+    pub at_break: Option<f64>,
+    /// The step ends on `t_end`.
+    pub last: bool,
+    /// The first breakpoint after `t` (beyond the slack) and before `t_end`, whether or not the step reaches it.
+    pub next_break: Option<f64>,
+}
+
+/// The step from `t` of proposed size `h` towards `t_end`, clipped to land on the first of the sorted
+/// `breakpoints` that lies in `(t + 1e-12 max(|t|, 1), t_end)` and on `t_end`: a step that would reach within
+/// 1 % of either is stretched or shortened to end on it exactly, so no sliver of a step is left behind
+/// (times in s). Breakpoints within the slack of `t` count as already passed.
+pub fn clip_step(t: f64, h: f64, t_end: f64, breakpoints: &[f64]) -> ClippedStep {
+    let slack = 1e-12 * t.abs().max(1.0);
+    let mut h = h;
+    let mut at_break = None;
+    let next_break = breakpoints
+        .iter()
+        .copied()
+        .find(|&b| b > t + slack && b < t_end);
+    if let Some(bp) = next_break {
+        if t + 1.01 * h >= bp {
+            h = bp - t;
+            at_break = Some(bp);
+        }
+    }
+    let last = t + 1.01 * h >= t_end;
+    if last {
+        h = t_end - t;
+        at_break = None;
+    }
+    let t1 = if last {
+        t_end
+    } else {
+        at_break.unwrap_or(t + h)
+    };
+    ClippedStep {
+        h,
+        t1,
+        at_break,
+        last,
+        next_break,
+    }
+}
+
+#[cfg(test)]
+mod clip_tests {
+    use super::clip_step;
+
+    #[test]
+    fn clip_step_lands_on_breakpoints_and_the_end() {
+        // a free step, a step stretched by < 1 % onto a breakpoint, a step cut at one, the last step
+        let b = [1.0, 2.0];
+        let s = clip_step(0.0, 0.5, 3.0, &b);
+        assert_eq!((s.h, s.t1, s.at_break, s.last), (0.5, 0.5, None, false));
+        let s = clip_step(0.5, 0.496, 3.0, &b);
+        assert_eq!((s.t1, s.at_break, s.last), (1.0, Some(1.0), false));
+        let s = clip_step(0.5, 10.0, 3.0, &b);
+        assert_eq!((s.h, s.t1, s.at_break), (0.5, 1.0, Some(1.0)));
+        // a breakpoint within the slack of t counts as passed; the end is reached exactly
+        let s = clip_step(2.0 + 1e-13, 0.995, 3.0, &b);
+        assert_eq!((s.t1, s.at_break, s.last), (3.0, None, true));
     }
 }

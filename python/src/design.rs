@@ -8,11 +8,12 @@ use crate::table::{parse_csv, Table};
 use numpy::{Complex64, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use tether_deploy::app::commands::tune::json_eval;
 use tether_deploy::design::relay::{RelayEnd, RelayError, RelayProblem};
 use tether_deploy::design::stability::{
     self as st, EndStateLaw, Equilibrium, StabilityError, VeInLaw,
 };
-use tether_deploy::design::tuning::{Evaluation, TuningError};
+use tether_deploy::design::tuning::TuningError;
 use tether_deploy::scenario::{LawSection, NominalScenario};
 
 impl From<StabilityError> for Failure {
@@ -358,10 +359,8 @@ pub fn relay_bvp<'py>(
         let f_lo = f_lo.ok();
         let fam = match (family, f_lo) {
             (true, Some(lo)) => {
-                let mut csv = String::from("F_max_N,t_n_s,t_end_s\n");
-                for (f, tn, te) in p.family_curve(lo, f_min * 60.0, 40) {
-                    csv.push_str(&format!("{f:.12e},{tn:.12e},{te:.12e}\n"));
-                }
+                let fam = tether_deploy::app::nominal::relay_family(&p, lo, f_min);
+                let csv = tether_deploy::app::nominal::relay_family_csv(&fam);
                 Some(parse_csv(csv).map_err(Failure::Other)?)
             }
             _ => None,
@@ -393,44 +392,6 @@ pub fn relay_end_state<'py>(
     relay_end(py, &e)
 }
 
-fn json_num(v: f64) -> serde_json::Value {
-    if v.is_finite() {
-        serde_json::json!(v)
-    } else {
-        serde_json::Value::Null
-    }
-}
-
-/// An evaluation as `tune.json` writes it (app::commands::tune).
-fn json_eval(e: &Evaluation) -> serde_json::Value {
-    let margins: serde_json::Map<String, serde_json::Value> = e
-        .margins
-        .iter()
-        .map(|m| {
-            (
-                m.constraint.name().to_string(),
-                serde_json::json!({
-                    "unit": m.constraint.unit(),
-                    "limit": m.limit,
-                    "worst_value": json_num(m.value),
-                    "t_s": json_num(m.t),
-                    "margin": json_num(m.margin),
-                }),
-            )
-        })
-        .collect();
-    serde_json::json!({
-        "a": e.a,
-        "b": e.b,
-        "V0_m_per_s": e.v0,
-        "criterion": json_num(e.criterion),
-        "end_time_s": json_num(e.t_end),
-        "end": e.outcome.name(),
-        "feasible": e.feasible(),
-        "margins": margins,
-    })
-}
-
 /// The tuning of (a, b) (and V0 with `with_v0`) of law (24) under the scenario's limits (25)-(26), by
 /// the search of `tether-deploy tune`: the brute-force grid (`grid` points per axis) and the scenario's
 /// own point are starts of the multistart Nelder-Mead; with `with_v0`, (a, b) grids at the optimal V0
@@ -445,7 +406,7 @@ pub fn tune<'py>(
     v0_bounds: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyAny>> {
     use tether_deploy::app::commands::tune::grid_csv;
-    use tether_deploy::design::tuning::{brute_force_grid, tune_with};
+    use tether_deploy::design::tuning::tune_search;
     let s = scenario.get(py)?;
     let s = s.get();
     let (json, csv) = detached(py, || {
@@ -459,35 +420,7 @@ pub fn tune<'py>(
         }
         problem.validate()?;
         let scenario_point = problem.evaluate(a_sc, b_sc, v0_sc);
-        // as app::commands::tune::run_tune_command
-        let (result, g) = if with_v0 {
-            let grid_at = |v0: f64| {
-                let mut q = problem.clone();
-                q.v0_bounds = None;
-                q.initial.l_dot = v0;
-                brute_force_grid(&q, grid, grid)
-            };
-            let mut extra = grid_at(v0_sc)?.evals;
-            extra.push(scenario_point.clone());
-            let mut r = tune_with(&problem, &extra)?;
-            let mut g = grid_at(r.optimum.v0)?;
-            for _ in 0..3 {
-                match g.best() {
-                    Some(b) if b.criterion < r.optimum.criterion => {
-                        extra.extend(g.evals.iter().cloned());
-                        r = tune_with(&problem, &extra)?;
-                        g = grid_at(r.optimum.v0)?;
-                    }
-                    _ => break,
-                }
-            }
-            (r, g)
-        } else {
-            let g = brute_force_grid(&problem, grid, grid)?;
-            let mut extra = g.evals.clone();
-            extra.push(scenario_point.clone());
-            (tune_with(&problem, &extra)?, g)
-        };
+        let (result, g) = tune_search(&problem, grid, &scenario_point)?;
         let json = serde_json::json!({
             "criterion": { "name": problem.criterion.name(), "unit": problem.criterion.unit() },
             "variables": if with_v0 { "a, b, V0" } else { "a, b" },

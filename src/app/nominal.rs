@@ -337,3 +337,24 @@ pub fn stage_nominal(
     }
     Ok(())
 }
+
+/// The relay family that `relay-bvp` and the report draw: the programs of law (27) that reach V = 0 at
+/// L_end, for 40 values of F_max from the smallest feasible one `f_lo` to 60 F_min (N), as
+/// (F_max N, t_n s, end time s) ([`crate::design::relay::RelayProblem::family_curve`]).
+pub fn relay_family(
+    p: &crate::design::relay::RelayProblem,
+    f_lo: f64,
+    f_min: f64,
+) -> Vec<(f64, f64, f64)> {
+    p.family_curve(f_lo, f_min * 60.0, 40)
+}
+
+/// The relay family as the CSV text of `relay_family.csv`: header `F_max_N,t_n_s,t_end_s`, one row per
+/// program (`{:.12e}`).
+pub fn relay_family_csv(family: &[(f64, f64, f64)]) -> String {
+    let mut csv = String::from("F_max_N,t_n_s,t_end_s\n");
+    for (f, tn, te) in family {
+        csv.push_str(&format!("{f:.12e},{tn:.12e},{te:.12e}\n"));
+    }
+    csv
+}

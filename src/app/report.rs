@@ -391,7 +391,7 @@ pub fn design_section(
         (ep.l_end - em.l_end) / (2.0 * h),
         1000.0 / ((ep.l_end - em.l_end) / (2.0 * h))
     );
-    let family = p.family_curve(f_lo, f_min * 60.0, 40);
+    let family = crate::app::nominal::relay_family(&p, f_lo, f_min);
     Ok((s, maps, family))
 }
 

@@ -97,6 +97,7 @@
 use super::blocktri::BlockTridiagonal;
 use super::forces::{ChainModel, Mechanism, Reference};
 use super::idx_l;
+use crate::numerics::{clip_step, ClippedStep};
 use crate::solver::{Control, Events, Outcome, SolverError, StepView, StopReason, Tolerances};
 use nalgebra::{Matrix3, Vector3};
 
@@ -1126,25 +1127,13 @@ where
         }
         hh = hh.min(settings.h_max);
         // land on the next breakpoint and on the end time, without leaving a sliver of a step
-        let slack = 1e-12 * t.abs().max(1.0);
-        let next_break = settings
-            .breakpoints
-            .iter()
-            .copied()
-            .find(|&b| b > t + slack && b < t_end);
-        let mut step_h = hh;
-        let mut at_break = None;
-        if let Some(bp) = next_break {
-            if t + 1.01 * step_h >= bp {
-                step_h = bp - t;
-                at_break = Some(bp);
-            }
-        }
-        let last = t + 1.01 * step_h >= t_end;
-        if last {
-            step_h = t_end - t;
-            at_break = None;
-        }
+        let ClippedStep {
+            h: step_h,
+            t1,
+            at_break,
+            last,
+            next_break,
+        } = clip_step(t, hh, t_end, &settings.breakpoints);
         if step_h < 1e-14 * t.abs().max(1.0) {
             return Err(SolverError::Failed {
                 t,
@@ -1152,11 +1141,6 @@ where
                 reason: format!("step size {step_h:e} s below the round-off of t"),
             });
         }
-        let t1 = if last {
-            t_end
-        } else {
-            at_break.unwrap_or(t + step_h)
-        };
         // the forces at the step's end: the left limit at a breakpoint
         let t_stage_max = if at_break.is_some() {
             t1.next_down()

@@ -36,7 +36,7 @@
 
 use super::forces::{ChainModel, Mechanism};
 use super::idx_l;
-use crate::numerics::{hermite, Bracket, Illinois};
+use crate::numerics::{clip_step, hermite, Bracket, ClippedStep, Illinois};
 use crate::solver::{Control, Events, Outcome, SolverError, StepView, StopReason};
 
 /// Settings of [`integrate_verlet`].
@@ -312,31 +312,16 @@ where
             });
         }
         let h_stab = settings.fraction * 2.0 / omega_bound(model, t, &y);
-        let mut h = h_stab.min(settings.h_max);
         // land on the next breakpoint and on the end time, without leaving a sliver of a step
-        let slack = 1e-12 * t.abs().max(1.0);
-        let mut at_break = None;
-        if let Some(&bp) = settings
-            .breakpoints
-            .iter()
-            .find(|&&b| b > t + slack && b < t_end)
-        {
-            if t + 1.01 * h >= bp {
-                h = bp - t;
-                at_break = Some(bp);
-            }
-        }
-        let last = t + 1.01 * h >= t_end;
-        if last {
-            h = t_end - t;
-            at_break = None;
-        }
+        let ClippedStep {
+            h,
+            t1,
+            mut at_break,
+            last,
+            ..
+        } = clip_step(t, h_stab.min(settings.h_max), t_end, &settings.breakpoints);
         stepper.step(t, &y, &f, h, at_break, &mut y1, &mut f1);
-        let mut t1 = if last {
-            t_end
-        } else {
-            at_break.unwrap_or(t + h)
-        };
+        let mut t1 = t1;
         let mut root = None;
         if nr > 0 {
             roots(t1, &y1, &mut g1);

@@ -258,11 +258,8 @@ pub fn relay_bvp(
     let mut files = FileSet::new();
     if let Ok(lo) = &f_lo {
         let _ = writeln!(text, "smallest F_max with a solution: {lo:.9} N");
-        let fam = p.family_curve(*lo, f_min * 60.0, 40);
-        let mut csv = String::from("F_max_N,t_n_s,t_end_s\n");
-        for (f, tn, te) in &fam {
-            csv.push_str(&format!("{f:.12e},{tn:.12e},{te:.12e}\n"));
-        }
+        let fam = crate::app::nominal::relay_family(&p, *lo, f_min);
+        let csv = crate::app::nominal::relay_family_csv(&fam);
         files.add(&dir.join("relay_family.csv"), csv.as_bytes())?;
         files.add_with(
             &dir.join("relay_family.png"),

@@ -3,7 +3,7 @@
 
 use crate::app::figures::tune_contour;
 use crate::app::io::FileSet;
-use crate::design::tuning::{brute_force_grid, fmt_point, tune_with, Evaluation, GridResult};
+use crate::design::tuning::{brute_force_grid, fmt_point, tune_search, Evaluation, GridResult};
 use crate::params::ParamError;
 use crate::scenario::{LawSection, Scenario, ScenarioKind};
 use std::path::Path;
@@ -46,7 +46,10 @@ fn json_num(v: f64) -> serde_json::Value {
     }
 }
 
-fn json_eval(e: &Evaluation) -> serde_json::Value {
+/// An evaluation as `tune.json` writes it: a, b, V0 (m/s), the criterion, the end time (s), how the program
+/// ended, feasibility, and each margin with its unit, limit, worst value and the time of the worst value
+/// (non-finite numbers as JSON null).
+pub fn json_eval(e: &Evaluation) -> serde_json::Value {
     let margins: serde_json::Map<String, serde_json::Value> = e
         .margins
         .iter()
@@ -160,37 +163,7 @@ pub fn run_tune_command(
     }
     problem.validate()?;
     let scenario_point = problem.evaluate(a_sc, b_sc, v0_sc);
-    let (result, grid) = if opts.with_v0 {
-        // The feasible set can be a thin band in (a, b) that a coarse 3-D start grid misses: start also
-        // from the (a, b) grid at the scenario's V0, then alternate with (a, b) grids at the optimal V0
-        // while they find better points (at most 3 rounds).
-        let grid_at = |v0: f64| {
-            let mut q = problem.clone();
-            q.v0_bounds = None;
-            q.initial.l_dot = v0;
-            brute_force_grid(&q, opts.grid, opts.grid)
-        };
-        let mut extra = grid_at(v0_sc)?.evals;
-        extra.push(scenario_point.clone());
-        let mut r = tune_with(&problem, &extra)?;
-        let mut g = grid_at(r.optimum.v0)?;
-        for _ in 0..3 {
-            match g.best() {
-                Some(b) if b.criterion < r.optimum.criterion => {
-                    extra.extend(g.evals.iter().cloned());
-                    r = tune_with(&problem, &extra)?;
-                    g = grid_at(r.optimum.v0)?;
-                }
-                _ => break,
-            }
-        }
-        (r, g)
-    } else {
-        let g = brute_force_grid(&problem, opts.grid, opts.grid)?;
-        let mut extra = g.evals.clone();
-        extra.push(scenario_point.clone());
-        (tune_with(&problem, &extra)?, g)
-    };
+    let (result, grid) = tune_search(&problem, opts.grid, &scenario_point)?;
     let opt = &result.optimum;
     files.add(&out_dir.join("tune.csv"), grid_csv(&grid).as_bytes())?;
     // the feasible set is often a thin band: a second grid of the same size, +-3 cells about the optimum

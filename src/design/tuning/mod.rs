@@ -90,7 +90,7 @@ mod grid;
 mod optimise;
 
 pub use grid::{brute_force_grid, GridResult};
-pub use optimise::{fmt_point, tune, tune_with};
+pub use optimise::{fmt_point, tune, tune_search, tune_with};
 
 /// Default lower bound of a: just above a_* = 3 (see the module documentation).
 pub const DEFAULT_A_LO: f64 = 3.0 + 1e-3;

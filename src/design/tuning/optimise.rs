@@ -411,3 +411,44 @@ fn infeasibility<'e>(
         ),
     }
 }
+
+/// The search of `tether-deploy tune` (and of the Python `tune`): the multistart of [`tune_with`] with the
+/// evaluations of an `n_grid` x `n_grid` [`brute_force_grid`] at the problem's separation rate and
+/// `scenario_point` (the scenario's own (a, b, V0), evaluated) added to its starts. With V0 a variable
+/// (`problem.v0_bounds` set) the feasible set can be a thin band in (a, b) that a coarse 3-D start grid
+/// misses, so the search then alternates with (a, b) grids at the optimal V0 while they find better
+/// points (at most 3 rounds). Returns the result and the last (a, b) grid (at the optimal V0 when V0 is a
+/// variable). Deterministic.
+pub fn tune_search(
+    problem: &TuningProblem,
+    n_grid: usize,
+    scenario_point: &Evaluation,
+) -> Result<(TuningResult, GridResult), TuningError> {
+    if problem.v0_bounds.is_none() {
+        let g = brute_force_grid(problem, n_grid, n_grid)?;
+        let mut extra = g.evals.clone();
+        extra.push(scenario_point.clone());
+        return Ok((tune_with(problem, &extra)?, g));
+    }
+    let grid_at = |v0: f64| {
+        let mut q = problem.clone();
+        q.v0_bounds = None;
+        q.initial.l_dot = v0;
+        brute_force_grid(&q, n_grid, n_grid)
+    };
+    let mut extra = grid_at(problem.initial.l_dot)?.evals;
+    extra.push(scenario_point.clone());
+    let mut r = tune_with(problem, &extra)?;
+    let mut g = grid_at(r.optimum.v0)?;
+    for _ in 0..3 {
+        match g.best() {
+            Some(b) if b.criterion < r.optimum.criterion => {
+                extra.extend(g.evals.iter().cloned());
+                r = tune_with(problem, &extra)?;
+                g = grid_at(r.optimum.v0)?;
+            }
+            _ => break,
+        }
+    }
+    Ok((r, g))
+}
