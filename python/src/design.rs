@@ -296,30 +296,13 @@ fn relay_end<'py>(py: Python<'py>, e: &RelayEnd) -> PyResult<Bound<'py, PyDict>>
 
 fn relay_problem(s: &Scenario) -> Result<(RelayProblem, f64, f64, f64), Failure> {
     let ns = s.sc.nominal()?;
-    let (f_min, f_max, t_n) = match ns.law_section {
-        LawSection::Relay27 {
-            F_min_N,
-            F_max_N,
-            t_n_s,
-            ..
-        } => (F_min_N, F_max_N, t_n_s),
-        _ => {
-            return Err(Failure::Other(format!(
-                "{}: `relay-bvp` needs law.kind = \"relay27\"",
-                s.sc.path
-            )))
-        }
-    };
-    let d = &ns.deployment;
-    let p = RelayProblem::new(
-        d.model,
-        d.initial,
-        f_min,
-        d.l_end,
-        d.spec.t_max,
-        d.spec.rtol,
-    )?;
-    Ok((p, f_min, f_max, t_n))
+    let case = ns.relay_case().ok_or_else(|| {
+        Failure::Other(format!(
+            "{}: `relay-bvp` needs law.kind = \"relay27\"",
+            s.sc.path
+        ))
+    })??;
+    Ok((case.problem, case.f_min, case.f_max, case.t_n))
 }
 
 /// The relay boundary-value problem of a relay27 scenario (`tether-deploy relay-bvp`): given F_min and

@@ -246,24 +246,24 @@ pub fn design_section(
     (law24_path, law24): (&str, &NominalScenario),
     (relay_path, relay): (&str, &NominalScenario),
 ) -> Result<DesignSection, crate::app::AnyError> {
-    use crate::design::relay::{RelayError, RelayProblem};
+    use crate::design::relay::RelayError;
     use crate::design::stability::{
         a_star, b_star, eigenvalues, stability_map, EndStateLaw, Equilibrium, VeInLaw,
     };
     let LawSection::Law24 { a, b, .. } = law24.law_section else {
         return Err("the design section needs a law24 case for the stability analysis".into());
     };
-    let LawSection::Relay27 {
-        F_min_N: f_min,
-        F_max_N: f_max,
-        t_n_s: t_n,
-        ..
-    } = relay.law_section
-    else {
+    let Some(relay_case) = relay.relay_case() else {
         return Err(
             "the design section needs a relay27 case for the boundary-value problem".into(),
         );
     };
+    let crate::scenario::RelayCase {
+        problem: p,
+        f_min,
+        f_max,
+        t_n,
+    } = relay_case?;
     let (model, l_end) = (&law24.deployment.model, law24.deployment.l_end);
     let mut ours = BTreeMap::new();
     let mut maps = Vec::new();
@@ -304,15 +304,6 @@ pub fn design_section(
         )?,
     );
 
-    let d = &relay.deployment;
-    let p = RelayProblem::new(
-        d.model,
-        d.initial,
-        f_min,
-        d.l_end,
-        d.spec.t_max,
-        d.spec.rtol,
-    )?;
     let mut notes = String::new();
     let sol = p.solve_t_n(f_max)?;
     ours.insert(Quantity::RelayTnGivenFMaxS, sol.end.t_n);

@@ -29,7 +29,7 @@ pub mod schema;
 pub mod ve;
 
 pub use chain::{ChainScenario, MonteCarloSpec};
-pub use nominal::{Comparison, NominalScenario};
+pub use nominal::{Comparison, NominalScenario, RelayCase};
 pub use quantity::{Bound, Quantity, QuantityKind, Verdict};
 pub use schema::{LawSection, PaperValue, ScenarioFile, ScenarioKind};
 

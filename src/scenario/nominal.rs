@@ -7,6 +7,7 @@ use super::schema::{ComparisonLaw, ComparisonSection, LawSection, StopSection};
 use super::{value_err, Scenario, ScenarioError};
 use crate::control::laws::{Law24, Relay27, TensionLaw};
 use crate::control::program::{Deployment, ProgramSpec, StopCondition};
+use crate::design::relay::RelayProblem;
 use crate::design::tuning::{TuningError, TuningProblem};
 use crate::nominal::{NominalModel, NominalState};
 use crate::params::ParamError;
@@ -311,7 +312,54 @@ impl Scenario {
     }
 }
 
+/// The relay boundary-value problem of a law (27) scenario ([`NominalScenario::relay_case`]): the problem
+/// (model, initial state, F_min, L_end, t_max and rtol of the scenario) and the scenario's own F_min, F_max
+/// (N) and t_n (s).
+#[derive(Debug, Clone)]
+pub struct RelayCase {
+    /// The boundary-value problem (V = 0 exactly at L_end).
+    pub problem: RelayProblem,
+    /// `law.F_min_N`, N.
+    pub f_min: f64,
+    /// `law.F_max_N`, N.
+    pub f_max: f64,
+    /// `law.t_n_s`, s.
+    pub t_n: f64,
+}
+
 impl NominalScenario {
+    /// The relay boundary-value problem of this scenario, `None` when its law is not relay27 (the caller
+    /// says which command needed one). The one construction used by `relay-bvp`, the report's design
+    /// section and the Python module.
+    pub fn relay_case(&self) -> Option<Result<RelayCase, ParamError>> {
+        let LawSection::Relay27 {
+            F_min_N: f_min,
+            F_max_N: f_max,
+            t_n_s: t_n,
+            ..
+        } = self.law_section
+        else {
+            return None;
+        };
+        let d = &self.deployment;
+        Some(
+            RelayProblem::new(
+                d.model,
+                d.initial,
+                f_min,
+                d.l_end,
+                d.spec.t_max,
+                d.spec.rtol,
+            )
+            .map(|problem| RelayCase {
+                problem,
+                f_min,
+                f_max,
+                t_n,
+            }),
+        )
+    }
+
     /// The problem of a nominal scenario with law (24): its model, initial state, L_end, F_min_N (the clamp;
     /// required), F_max_N (here a constraint), V_min/V_max, stop tolerances, t_max and rtol; default bounds.
     /// The scenario's stop condition must be `length_and_rate`.

@@ -203,28 +203,18 @@ pub fn relay_bvp(
     value: Option<f64>,
     out: Option<PathBuf>,
 ) -> Result<String, AnyError> {
-    use crate::design::relay::RelayProblem;
     let sc = Scenario::load(path)?;
     let ns = sc.nominal()?;
-    let (f_min, f_max, t_n) = match ns.law_section {
-        LawSection::Relay27 {
-            F_min_N,
-            F_max_N,
-            t_n_s,
-            ..
-        } => (F_min_N, F_max_N, t_n_s),
-        _ => return Err(format!("{}: `relay-bvp` needs law.kind = \"relay27\"", sc.path).into()),
+    let Some(case) = ns.relay_case() else {
+        return Err(format!("{}: `relay-bvp` needs law.kind = \"relay27\"", sc.path).into());
     };
-    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
-    let d = &ns.deployment;
-    let p = RelayProblem::new(
-        d.model,
-        d.initial,
+    let crate::scenario::RelayCase {
+        problem: p,
         f_min,
-        d.l_end,
-        d.spec.t_max,
-        d.spec.rtol,
-    )?;
+        f_max,
+        t_n,
+    } = case?;
+    let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&sc.name));
     let f_lo = p.min_feasible_f_max(f_min * 1.5, f_min * 500.0, 1e-7);
     let sol = match given {
         RelayGiven::FMax => p.solve_t_n(value.unwrap_or(f_max)),
