@@ -5,6 +5,8 @@
 //! insertions and mechanism switches against Tsit45 at a tight tolerance. All set-ups are 3-D and none is
 //! a paper case.
 
+mod common;
+
 use nalgebra::{DMatrix, DVector, Matrix3};
 use tether_deploy::app::studies::{run_case, Variant};
 use tether_deploy::chain::blocktri::{BlockTridiagonal, SingularPivot};
@@ -62,39 +64,11 @@ fn reference() -> Reference {
 /// `first`, the others `spacing` (m), each stretched by that tension; a small perturbation of every
 /// velocity excites the axial and lateral modes.
 fn spinning(masses: &[f64], spacing: f64, first: f64, spin: f64, c: f64) -> (Chain, Vec<f64>) {
-    let n = masses.len();
-    let om = (MU / R0.powi(3)).sqrt();
-    let unit = |v: [f64; 3]| {
-        let nn = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        [v[0] / nn, v[1] / nn, v[2] / nn]
-    };
-    let e = unit([-0.9, 0.3, 0.3]);
-    let a = unit([0.3 * 0.3 + 0.3 * 0.3, 0.9 * 0.3, 0.9 * 0.3]);
-    let length = first + spacing * (n - 2) as f64;
-    let strain = masses[n - 1] * spin * spin * length / c;
-    let mut y = vec![0.0; 6 * n + 4];
-    let mut s = 0.0;
-    for k in 0..n {
-        if k > 0 {
-            s += if k == 1 { first } else { spacing } * (1.0 + strain);
-        }
-        let q = [s * e[0], s * e[1], s * e[2]];
-        y[6 * k..6 * k + 3].copy_from_slice(&q);
-        let sx = [
-            a[1] * q[2] - a[2] * q[1],
-            a[2] * q[0] - a[0] * q[2],
-            a[0] * q[1] - a[1] * q[0],
-        ];
-        let w = [
-            -om * q[1] + spin * sx[0] + 1e-3 * (k as f64).sin(),
-            om * q[0] + spin * sx[1] + 2e-3 * (k as f64).cos(),
-            spin * sx[2] + 5e-4 * k as f64,
-        ];
-        y[6 * k + 3..6 * k + 6].copy_from_slice(&w);
-    }
-    let chain = Chain::new(masses.to_vec(), vec![spacing; n - 2]).unwrap();
-    y[idx_l(n)] = length;
-    (chain, y)
+    assert_eq!(
+        c, 7070.0,
+        "common::tilted_chain stretches the links for 7070 N"
+    );
+    common::tilted_chain(masses, spacing, first, spin, (MU / R0.powi(3)).sqrt())
 }
 
 /// Largest difference of two states: positions (m) and l, velocities and V_l scaled by 100 s.

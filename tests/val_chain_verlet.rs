@@ -3,6 +3,8 @@
 //! halving the step fraction bounds its actual error on the paper's case against the error-controlled
 //! Tsit45. All set-ups are 3-D and none is a paper case except the last test.
 
+mod common;
+
 use tether_deploy::app::studies::{run_case, Variant};
 use tether_deploy::chain::forces::{Brake, ChainModel, Mechanism, Reference};
 use tether_deploy::chain::simulate::ChainMethod;
@@ -29,52 +31,10 @@ impl Brake for Affine {
     }
 }
 
-/// A chain of `masses` along a direction tilted out of the orbital plane (3-D), relative to the Kepler
-/// circle of radius R0 (positions and velocities relative to its moving point), spinning about its first
-/// point at `spin` rad/s about an axis normal to the chain and tilted too, on top of the orbital rotation;
-/// the first link's rest length is `first`, the others `spacing` (m). With spin 0 the links are
-/// stretched by 1e-4. With spin > 0 the links are stretched by the centrifugal tension of the end body,
-/// m_end spin^2 L (the interior masses are small), so that they stay taut: the motion is smooth.
+/// [`common::tilted_chain`] about the Kepler circle of radius R0, with its orbital rate.
 fn tilted(masses: &[f64], spacing: f64, first: f64, spin: f64) -> (Chain, Vec<f64>, f64) {
-    let n = masses.len();
     let om = (MU / R0.powi(3)).sqrt();
-    let unit = |v: [f64; 3]| {
-        let nn = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        [v[0] / nn, v[1] / nn, v[2] / nn]
-    };
-    let e = unit([-0.9, 0.3, 0.3]);
-    // a spin axis normal to e
-    let a = unit([0.3 * 0.3 + 0.3 * 0.3, 0.9 * 0.3, 0.9 * 0.3]);
-    let length = first + spacing * (n - 2) as f64;
-    let strain = if spin > 0.0 {
-        masses[n - 1] * spin * spin * length / 7070.0
-    } else {
-        1e-4
-    };
-    let mut y = vec![0.0; 6 * n + 4];
-    let mut s = 0.0;
-    for k in 0..n {
-        if k > 0 {
-            s += if k == 1 { first } else { spacing } * (1.0 + strain);
-        }
-        let q = [s * e[0], s * e[1], s * e[2]];
-        y[6 * k..6 * k + 3].copy_from_slice(&q);
-        // orbital rotation of the offset, spin (a x q), and a small perturbation
-        let sx = [
-            a[1] * q[2] - a[2] * q[1],
-            a[2] * q[0] - a[0] * q[2],
-            a[0] * q[1] - a[1] * q[0],
-        ];
-        let w = [
-            -om * q[1] + spin * sx[0] + 1e-3 * (k as f64).sin(),
-            om * q[0] + spin * sx[1] + 2e-3 * (k as f64).cos(),
-            spin * sx[2] + 5e-4 * k as f64,
-        ];
-        y[6 * k + 3..6 * k + 6].copy_from_slice(&w);
-    }
-    let fixed = vec![spacing; n - 2];
-    let chain = Chain::new(masses.to_vec(), fixed).unwrap();
-    y[idx_l(n)] = length;
+    let (chain, y) = common::tilted_chain(masses, spacing, first, spin, om);
     (chain, y, om)
 }
 
