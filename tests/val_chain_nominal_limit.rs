@@ -196,6 +196,7 @@ fn chain(c: &Case, m_i: f64, method: ImplicitMethod, rtol: f64, t_end: f64) -> C
         points_every: 0,
         pos_scale: 1.0,
         vel_scale: 1.0,
+        initial_orbit: None,
     };
     let sep = Separation {
         v0: 2.0,

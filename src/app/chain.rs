@@ -149,7 +149,7 @@ pub fn series_csv(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> S
             smp.w_brake,
             smp.w_rest,
             smp.w_insert,
-            smp.energy + smp.w_brake + smp.w_rest - smp.w_insert - e0,
+            smp.energy + smp.w_brake + smp.w_rest + smp.w_drag - smp.w_insert - e0,
         ];
         for v in rest {
             s.push_str(&format!(",{:.12e}", v + 0.0));

@@ -74,6 +74,73 @@ pub enum Reference {
         /// Rate, rad/s.
         omega: f64,
     },
+    /// Relative to a point on the Kepler ellipse of the central field in the XY plane (prograde about
+    /// +Z), on the X axis at t = 0: the initial orbit of the centre of mass when it is elliptic. The
+    /// reference point follows the central field exactly, so the state's equations stay exact (the
+    /// relative acceleration is g(r) - g(r_ref) plus the other forces).
+    Kepler(KeplerOrbit),
+}
+
+/// A Kepler ellipse in the XY plane, prograde about +Z, for [`Reference::Kepler`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeplerOrbit {
+    /// Semi-major axis a, m.
+    pub a: f64,
+    /// Eccentricity e, in [0, 1).
+    pub e: f64,
+    /// Mean motion sqrt(mu / a^3), rad/s.
+    pub mean_motion: f64,
+    /// Mean anomaly at t = 0, rad.
+    pub m0: f64,
+    /// Angle of the perigee from the X axis in the XY plane, rad (minus the true anomaly at t = 0).
+    pub perigee_angle: f64,
+}
+
+impl KeplerOrbit {
+    /// The ellipse of semi-major axis `a` (m) and eccentricity `e` in the field `mu` (m^3/s^2), with
+    /// the point on the X axis at true anomaly `nu0` (rad) at t = 0.
+    pub fn new(mu: f64, a: f64, e: f64, nu0: f64) -> Self {
+        // eccentric and mean anomaly at t = 0
+        let e0 = ((1.0 - e * e).sqrt() * nu0.sin()).atan2(e + nu0.cos());
+        Self {
+            a,
+            e,
+            mean_motion: (mu / (a * a * a)).sqrt(),
+            m0: e0 - e * e0.sin(),
+            perigee_angle: -nu0,
+        }
+    }
+
+    /// Eccentric anomaly at time t (rad), by Newton's method on Kepler's equation to 1e-15 rad.
+    pub fn eccentric_anomaly(&self, t: f64) -> f64 {
+        let m = self.m0 + self.mean_motion * t;
+        let e = self.e;
+        let mut x = if e < 0.8 { m } else { std::f64::consts::PI };
+        for _ in 0..50 {
+            let (s, c) = x.sin_cos();
+            let dx = (x - e * s - m) / (1.0 - e * c);
+            x -= dx;
+            if dx.abs() < 1e-15 * x.abs().max(1.0) {
+                break;
+            }
+        }
+        x
+    }
+
+    /// Position and velocity at time t (m, m/s).
+    pub fn at(&self, t: f64) -> ([f64; 3], [f64; 3]) {
+        let big_e = self.eccentric_anomaly(t);
+        let (s, c) = big_e.sin_cos();
+        let b = (1.0 - self.e * self.e).sqrt();
+        let (x, y) = (self.a * (c - self.e), self.a * b * s);
+        let f = self.a * self.mean_motion / (1.0 - self.e * c);
+        let (vx, vy) = (-f * s, f * b * c);
+        let (sw, cw) = self.perigee_angle.sin_cos();
+        (
+            [cw * x - sw * y, sw * x + cw * y, 0.0],
+            [cw * vx - sw * vy, sw * vx + cw * vy, 0.0],
+        )
+    }
 }
 
 impl Reference {
@@ -88,6 +155,17 @@ impl Reference {
                     [-radius * omega * s, radius * omega * c, 0.0],
                 )
             }
+            Reference::Kepler(k) => k.at(t),
+        }
+    }
+
+    /// The rate of the axes that turn with this reference ([`super::rotating`]), rad/s: the circular
+    /// orbit's rate, the ellipse's mean motion, 0 for absolute coordinates.
+    pub fn turning_rate(&self) -> f64 {
+        match *self {
+            Reference::Absolute => 0.0,
+            Reference::Circular { omega, .. } => omega,
+            Reference::Kepler(k) => k.mean_motion,
         }
     }
 }
@@ -234,7 +312,58 @@ impl ChainModel<'_> {
                 }
             }
         }
+        if self.params.env.is_on() {
+            self.environment_rates(t, y, dy);
+        }
         (t0, t0e)
+    }
+
+    /// Length of the state vector of this model: 6 n + 4, plus W_drag when a drag force acts.
+    pub fn state_len(&self) -> usize {
+        self.chain.state_len() + usize::from(self.params.env.has_drag())
+    }
+
+    /// Adds the J2 and drag accelerations to the velocity rates of `dy` and, with drag, writes the drag
+    /// work's rate dW_drag/dt = -sum F . v (W) at index 6 n + 4 ([`super::environment`]).
+    fn environment_rates(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let env = &self.params.env;
+        let n = self.chain.n();
+        let masses = &self.chain.masses;
+        if env.has_j2() {
+            for k in 0..n {
+                let (r, _) = self.absolute(t, y, k);
+                let a = env.j2_acceleration(self.params.mu, r);
+                for j in 0..3 {
+                    dy[iv(k) + j] += a[j];
+                }
+            }
+        }
+        if !env.has_drag() {
+            return;
+        }
+        let mut power = 0.0;
+        let mut apply = |dy: &mut [f64], k: usize, f: [f64; 3], v: [f64; 3]| {
+            for j in 0..3 {
+                dy[iv(k) + j] += f[j] / masses[k];
+            }
+            power += f[0] * v[0] + f[1] * v[1] + f[2] * v[2];
+        };
+        let mut prev = self.absolute(t, y, 0);
+        for k in 0..n - 1 {
+            let next = self.absolute(t, y, k + 1);
+            let f = env.segment_drag(prev.0, prev.1, next.0, next.1);
+            let half = [0.5 * f[0], 0.5 * f[1], 0.5 * f[2]];
+            apply(dy, k, half, prev.1);
+            apply(dy, k + 1, half, next.1);
+            prev = next;
+        }
+        for (b, k) in [(0, 0), (1, n - 1)] {
+            if env.body_cda[b] > 0.0 {
+                let (r, v) = self.absolute(t, y, k);
+                apply(dy, k, env.body_drag(env.body_cda[b], r, v), v);
+            }
+        }
+        dy[idx_l(n) + 4] = -power;
     }
 
     /// Jacobian-vector product J(t, y) u of [`Self::rhs`], analytic. Slack links contribute nothing (a
@@ -261,6 +390,18 @@ impl ChainModel<'_> {
                 // d(-mu r / |r|^3) = -mu (u / |r|^3 - 3 r (r.u) / |r|^5)
                 out[iv(k) + j] = -mu * (ur[j] / rn3 - 3.0 * r[j] * rdu / (rn3 * rn * rn));
             }
+            if self.params.env.has_j2() {
+                let dj = self.params.env.j2_jvp(mu, r, ur);
+                for j in 0..3 {
+                    out[iv(k) + j] += dj[j];
+                }
+            }
+        }
+        if self.params.env.has_drag() {
+            // the drag's terms are left out of the Jacobian (module documentation of `environment`:
+            // the Newton iterations of the implicit methods converge with it; the Rosenbrock methods,
+            // which need the exact Jacobian, refuse drag)
+            out[il + 4] = 0.0;
         }
         let mut dt0 = 0.0; // variation of the total tension of link 0
         let mut dt0e = 0.0; // variation of its elastic tension
@@ -403,7 +544,8 @@ impl ChainModel<'_> {
     }
 
     /// Total mechanical energy (J): kinetic energy of the points and of the mechanism, elastic energy of
-    /// the taut links, and the exact gravitational energy -K m / |r| of each point.
+    /// the taut links, and the exact gravitational energy -K m / |r| of each point, plus its J2 term
+    /// when J2 acts ([`super::environment`]).
     pub fn energy(&self, t: f64, y: &[f64]) -> f64 {
         let n = self.chain.n();
         let mut e = 0.0;
@@ -411,6 +553,9 @@ impl ChainModel<'_> {
             let (r, v) = self.absolute(t, y, k);
             e += 0.5 * self.chain.masses[k] * dot(v, v)
                 - self.params.mu * self.chain.masses[k] / norm(r);
+            if self.params.env.has_j2() {
+                e += self.chain.masses[k] * self.params.env.j2_potential(self.params.mu, r);
+            }
         }
         let l = y[idx_l(n)];
         for k in 0..n - 1 {
@@ -426,10 +571,16 @@ impl ChainModel<'_> {
         e
     }
 
-    /// Energy plus the two work integrals of the state: invariant with the mechanism releasing (J).
+    /// Energy plus the work integrals of the state (the brake's, the growing link's and, with drag, the
+    /// drag's): invariant with the mechanism releasing (J).
     pub fn energy_with_work(&self, t: f64, y: &[f64]) -> f64 {
         let il = idx_l(self.chain.n());
-        self.energy(t, y) + y[il + 2] + y[il + 3]
+        let e = self.energy(t, y) + y[il + 2] + y[il + 3];
+        if self.params.env.has_drag() {
+            e + y[il + 4]
+        } else {
+            e
+        }
     }
 
     /// Absolute position and velocity of point k at time t (m, m/s).

@@ -17,7 +17,7 @@
 //! Velocity of the new point, relative to body 1, "from the known relative velocity of the nearest point
 //! through appropriate proportions": [`VelocityRule`]. Linear momentum then fixes body 1's new velocity.
 
-use super::{Chain, EXTRA};
+use super::Chain;
 
 /// How the new point's velocity is set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -106,13 +106,14 @@ pub fn insert(
         masses,
         fixed_rest: fixed,
     };
-    let mut yn = Vec::with_capacity(6 * (n + 1) + EXTRA);
+    let mut yn = Vec::with_capacity(y.len() + 6);
     yn.extend_from_slice(&r0);
     yn.extend_from_slice(&v0n);
     yn.extend_from_slice(&rp);
     yn.extend_from_slice(&vp);
     yn.extend_from_slice(&y[6..6 * n]);
-    yn.extend_from_slice(&y[6 * n..6 * n + EXTRA]);
+    // the mechanism and the work integrals (with drag, W_drag too)
+    yn.extend_from_slice(&y[6 * n..]);
     // translate the chain so that the centre of mass stays where it was (module documentation)
     let total: f64 = new_chain.masses.iter().sum();
     let shift: Vec<f64> = (0..3).map(|j| -mp * (rp[j] - r0[j]) / total).collect();

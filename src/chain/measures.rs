@@ -104,7 +104,9 @@ pub fn errors(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> Chain
         end_body_offset_m: ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2))
             .sqrt(),
         max_cm_altitude_deviation_m: ma,
-        energy_balance_residual_j: last.energy + last.w_brake + last.w_rest - last.w_insert - e0,
+        energy_balance_residual_j: last.energy + last.w_brake + last.w_rest + last.w_drag
+            - last.w_insert
+            - e0,
     }
 }
 

@@ -8,6 +8,7 @@
 //!   brake, the log of samples, insertions and switches;
 //! - [`verlet`], [`rotating`]: the Verlet integrator and the turning axes of the implicit methods;
 //! - [`equilibrium`]: the exact radial relative equilibrium;
+//! - [`environment`]: J2, atmospheric drag on the segments and the bodies, the air density;
 //! - [`controller`]: the sampled controller of `control::sampled` as the brake (zero-order hold, delay,
 //!   measured values, actuator limits), integrated without stepping across its instants;
 //! - [`case`]: a whole chain case (program + chain + separation) as typed values, and its run;
@@ -17,7 +18,8 @@
 //! For n points (point 0 is body 1, which releases the tether; point n-1 is body 2), the flat vector is
 //! `[r_0, v_0, r_1, v_1, ..., r_{n-1}, v_{n-1}, l, V_l, W_brake, W_rest]`: positions (m) and velocities (m/s)
 //! in the geocentric inertial frame, the released length l (m) and release rate V_l (m/s) of the mechanism,
-//! and two work integrals (J) kept for the energy balance (see [`forces`]). Length 6 n + 4.
+//! and two work integrals (J) kept for the energy balance (see [`forces`]). Length 6 n + 4, and one more,
+//! the drag work W_drag (J), when a drag force acts ([`environment`]).
 //!
 //! # Rest lengths
 //! Links 1..n-2 have fixed rest lengths. The first link (from body 1) has the rest length
@@ -26,6 +28,7 @@
 pub mod blocktri;
 pub mod case;
 pub mod controller;
+pub mod environment;
 pub mod equilibrium;
 pub mod forces;
 pub mod insertion;
@@ -57,6 +60,9 @@ pub struct ChainParams {
     pub damping: f64,
     /// Inertia m_i of the braking mechanism, kg (eq. 29).
     pub m_i: f64,
+    /// J2, drag and the air density ([`environment`]); [`environment::Environment::OFF`] by default:
+    /// the paper's central field without atmosphere.
+    pub env: environment::Environment,
 }
 
 impl ChainParams {
@@ -67,7 +73,13 @@ impl ChainParams {
             stiffness: crate::params::positive("c", stiffness)?,
             damping: crate::params::non_negative("damping", damping)?,
             m_i: crate::params::positive("m_i", m_i)?,
+            env: environment::Environment::OFF,
         })
+    }
+
+    /// The same parameters in the environment `env`.
+    pub fn with_environment(self, env: environment::Environment) -> Self {
+        Self { env, ..self }
     }
 }
 

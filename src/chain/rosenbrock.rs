@@ -92,7 +92,10 @@
 //! start: the method is one-step, so the step size is its whole history.
 //!
 //! Damped links (`ChainParams::damping` > 0) make the accelerations depend on the velocities and are
-//! refused with an error (use the implicit methods of [`crate::solver`]).
+//! refused with an error (use the implicit methods of [`crate::solver`]); so are J2 and drag
+//! ([`super::environment`]: drag depends on the velocities too, and the exact Jacobian here is the
+//! central field's). An elliptic reference ([`Reference::Kepler`]) is integrated in inertial axes with
+//! f_t by differences (only a circular reference is fixed in turning axes).
 
 use super::blocktri::BlockTridiagonal;
 use super::forces::{ChainModel, Mechanism, Reference};
@@ -899,6 +902,31 @@ impl StageMatrix {
     }
 }
 
+/// Refuse J2 and drag ([`super::environment`]): the rates and the exact Jacobian here are written for
+/// the central field, the reduced stage system needs accelerations independent of the velocities (drag
+/// is not), and in turning axes f_t would need the time derivative of J2 on an inclined orbit.
+fn environment_check(model: &ChainModel) -> Result<(), SolverError> {
+    let env = &model.params.env;
+    if env.has_j2() {
+        return Err(SolverError::Setting {
+            field: "J2",
+            value: env.j2,
+            allowed: "must be 0 for the Rosenbrock methods (their exact Jacobian is the central \
+                      field's): use tsit45, esdirk34, tr_bdf2, bdf or verlet",
+        });
+    }
+    if env.has_drag() {
+        return Err(SolverError::Setting {
+            field: "drag",
+            value: 1.0,
+            allowed:
+                "must be off for the Rosenbrock methods (drag depends on the velocities, which \
+                      their reduced stage system excludes): use tsit45, esdirk34, tr_bdf2 or bdf",
+        });
+    }
+    Ok(())
+}
+
 fn damping_error(damping: f64) -> SolverError {
     SolverError::Setting {
         field: "damping",
@@ -1036,6 +1064,7 @@ where
     O: FnMut(&StepView<'_>) -> Control,
 {
     let (t0, t_end) = span;
+    environment_check(model)?;
     let len = model.chain.state_len();
     if y0.len() != len {
         return Err(SolverError::Setting {

@@ -30,7 +30,10 @@ use crate::solver::{
 };
 
 /// The change of coordinates z = R(t)^T y of a chain state of `n` points: the rotation by `omega t`
-/// about Z (rad/s, the reference orbit's rate; 0 for [`Reference::Absolute`], where it is the identity).
+/// about Z (rad/s, the reference orbit's rate, [`Reference::turning_rate`]; 0 for
+/// [`Reference::Absolute`], where it is the identity). The change of variables is exact at any constant
+/// rate and for any forces, so J2 and drag ([`super::environment`]) pass through it, and an elliptic
+/// reference ([`Reference::Kepler`]) turns at its mean motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rotating {
     /// Rate of the turning axes about Z, rad/s.
@@ -42,11 +45,10 @@ pub struct Rotating {
 impl Rotating {
     /// The turning axes of `reference` for a state of `n` points.
     pub fn new(reference: Reference, n: usize) -> Self {
-        let omega = match reference {
-            Reference::Absolute => 0.0,
-            Reference::Circular { omega, .. } => omega,
-        };
-        Self { omega, n }
+        Self {
+            omega: reference.turning_rate(),
+            n,
+        }
     }
 
     /// Apply R(t) (sign +1, to inertial axes) or R(t)^T (sign -1, to turning axes) to every 3-vector

@@ -13,7 +13,7 @@
 //!   brake force max(F, F_min), to `Release` or `Free` as F compares with F_min.
 
 use super::controller::{FloorBrake, SampledLoop};
-use super::forces::{Brake, ChainModel, ConstantBrake, Mechanism, Reference};
+use super::forces::{Brake, ChainModel, ConstantBrake, KeplerOrbit, Mechanism, Reference};
 use super::insertion::{insert, InsertionRecord, VelocityRule};
 use super::rosenbrock::{integrate_rosenbrock, Axes, RosenbrockMethod, RosenbrockSettings};
 use super::rotating::integrate_implicit_turning;
@@ -111,6 +111,10 @@ pub struct ChainSpec {
     pub pos_scale: f64,
     /// Scale of the relative velocities for the absolute tolerance, m/s.
     pub vel_scale: f64,
+    /// The initial orbit of the centre of mass when it is not the circular `orbit` (an ellipse, or a
+    /// circle of another radius), in the model's frame ([`super::environment`]); None: `orbit`. The
+    /// nominal program stays the one designed for `orbit`.
+    pub initial_orbit: Option<KeplerOrbit>,
 }
 
 /// How the chain is integrated.
@@ -227,6 +231,8 @@ pub struct Sample {
     pub w_brake: f64,
     /// Work of the growing first link, J.
     pub w_rest: f64,
+    /// Work of the drag forces, J (energy removed; 0 without drag, [`super::environment`]).
+    pub w_drag: f64,
     /// Sum of the energy changes at insertions so far, J.
     pub w_insert: f64,
     /// Mechanism mode.
@@ -270,6 +276,22 @@ pub enum ChainError {
 }
 
 impl ChainSpec {
+    /// The origin of the state's coordinates: the initial orbit of the centre of mass (a circle, or the
+    /// Kepler ellipse of [`Self::initial_orbit`]).
+    pub fn reference(&self) -> Reference {
+        match self.initial_orbit {
+            Some(k) if k.e > 0.0 => Reference::Kepler(k),
+            Some(k) => Reference::Circular {
+                radius: k.a,
+                omega: k.mean_motion,
+            },
+            None => Reference::Circular {
+                radius: self.orbit.radius(),
+                omega: self.orbit.omega(),
+            },
+        }
+    }
+
     /// Check the settings: a positive segment no longer than the end length it divides, etc.
     pub fn validate(&self, l_end: f64) -> Result<(), ParamError> {
         crate::params::positive("segment", self.segment)?;
@@ -307,6 +329,31 @@ impl ChainSpec {
                 "must be in [1e-14, 1e-3]",
             ));
         }
+        let env = &self.params.env;
+        match self.method {
+            ChainMethod::Verlet { .. } if env.has_drag() => {
+                return Err(ParamError::new(
+                    "drag",
+                    1.0,
+                    "must be off with the Verlet method (drag depends on the velocities)",
+                ))
+            }
+            ChainMethod::Rosenbrock { .. } if env.has_j2() => {
+                return Err(ParamError::new(
+                    "J2",
+                    env.j2,
+                    "must be 0 with the Rosenbrock methods (their exact Jacobian is the central field's)",
+                ))
+            }
+            ChainMethod::Rosenbrock { .. } if env.has_drag() => {
+                return Err(ParamError::new(
+                    "drag",
+                    1.0,
+                    "must be off with the Rosenbrock methods (drag depends on the velocities)",
+                ))
+            }
+            _ => {}
+        }
         let tether = self.sys.rho() * self.segment * (self.n_final - 2) as f64;
         if tether >= self.sys.m1_0() {
             return Err(ParamError::new(
@@ -331,16 +378,20 @@ pub fn start_time(sep: &Separation) -> f64 {
 /// the orbit; positions and velocities relative to the reference circular orbit (see [`Reference`]), in
 /// the orbital axes of the reference point at that time (turned by Omega t from those at t = 0).
 pub fn initial_state(spec: &ChainSpec, sep: &Separation) -> (Chain, Vec<f64>) {
+    let reference = spec.reference();
+    if let Reference::Kepler(k) = reference {
+        return initial_state_elliptic(spec, sep, &k);
+    }
     let (m1, m2) = (spec.sys.m1_0(), spec.sys.m2());
     let m = m1 + m2;
-    let om = spec.orbit.omega();
+    let om = reference.turning_rate();
     // orbital axes at u = 0: x radial, y along-track, z normal; direction from body 2 to body 1
     let e = [
         sep.d_theta.cos() * sep.d_beta.cos(),
         sep.d_theta.sin(),
         sep.d_theta.cos() * sep.d_beta.sin(),
     ];
-    let mut y = vec![0.0; 6 * 2 + super::EXTRA];
+    let mut y = vec![0.0; 6 * 2 + super::EXTRA + usize::from(spec.params.env.has_drag())];
     for (k, (dist, dv)) in [
         (m2 / m * sep.l0, m2 / m * sep.v0),
         (-m1 / m * sep.l0, -m1 / m * sep.v0),
@@ -364,6 +415,57 @@ pub fn initial_state(spec: &ChainSpec, sep: &Separation) -> (Chain, Vec<f64>) {
             y[i] = cs * a - sn * b;
             y[i + 1] = sn * a + cs * b;
         }
+    }
+    y[idx_l(2)] = sep.l0;
+    y[idx_l(2) + 1] = sep.v0;
+    (
+        Chain {
+            masses: vec![m1, m2],
+            fixed_rest: vec![],
+        },
+        y,
+    )
+}
+
+/// [`initial_state`] on an elliptic orbit: the offsets along the separation direction in the local
+/// orbital axes of the reference point at [`start_time`] (radial, along-track, normal), turning with
+/// the reference's instantaneous angular rate |r x v| / r^2, plus the separation velocity; the state
+/// carries W_drag too when drag acts.
+fn initial_state_elliptic(
+    spec: &ChainSpec,
+    sep: &Separation,
+    k: &KeplerOrbit,
+) -> (Chain, Vec<f64>) {
+    let (m1, m2) = (spec.sys.m1_0(), spec.sys.m2());
+    let m = m1 + m2;
+    let (r, v) = k.at(start_time(sep));
+    let rn = (r[0] * r[0] + r[1] * r[1]).sqrt();
+    let x = [r[0] / rn, r[1] / rn, 0.0];
+    let yv = [-x[1], x[0], 0.0];
+    let om = (r[0] * v[1] - r[1] * v[0]) / (rn * rn);
+    let el = [
+        sep.d_theta.cos() * sep.d_beta.cos(),
+        sep.d_theta.sin(),
+        sep.d_theta.cos() * sep.d_beta.sin(),
+    ];
+    let e = [
+        el[0] * x[0] + el[1] * yv[0],
+        el[0] * x[1] + el[1] * yv[1],
+        el[2],
+    ];
+    let extra = super::EXTRA + usize::from(spec.params.env.has_drag());
+    let mut y = vec![0.0; 6 * 2 + extra];
+    for (kk, (dist, dv)) in [
+        (m2 / m * sep.l0, m2 / m * sep.v0),
+        (-m1 / m * sep.l0, -m1 / m * sep.v0),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let q = [dist * e[0], dist * e[1], dist * e[2]];
+        let w = [-om * q[1] + dv * e[0], om * q[0] + dv * e[1], dv * e[2]];
+        y[6 * kk..6 * kk + 3].copy_from_slice(&q);
+        y[6 * kk + 3..6 * kk + 6].copy_from_slice(&w);
     }
     y[idx_l(2)] = sep.l0;
     y[idx_l(2) + 1] = sep.v0;
@@ -408,6 +510,11 @@ fn sample(model: &ChainModel, t: f64, y: &[f64], w_insert: f64, mode: MechanismM
         energy: model.energy(t, y),
         w_brake: y[il + 2],
         w_rest: y[il + 3],
+        w_drag: if model.params.env.has_drag() {
+            y[il + 4]
+        } else {
+            0.0
+        },
         w_insert,
         mode,
         points: Vec::new(),
@@ -530,10 +637,7 @@ pub(super) fn simulate_inner(
             MechanismMode::Locked => Mechanism::Locked,
             _ => Mechanism::Release(brake),
         };
-        let reference = Reference::Circular {
-            radius: spec.orbit.radius(),
-            omega: spec.orbit.omega(),
-        };
+        let reference = spec.reference();
         let model = ChainModel {
             params: &spec.params,
             chain: &chain,
@@ -574,8 +678,13 @@ pub(super) fn simulate_inner(
                 }
             }
         };
+        let mut tol = tolerances(spec.rtol, spec.pos_scale, spec.vel_scale, n, e_scale);
+        if spec.params.env.has_drag() {
+            // W_drag, at the scale of the other work integrals
+            tol.atol.push(spec.rtol * e_scale);
+        }
         let settings = Settings {
-            tol: tolerances(spec.rtol, spec.pos_scale, spec.vel_scale, n, e_scale),
+            tol,
             h0: 1e-4,
             max_steps: 20_000_000,
             linear: LinearAlgebra::Sparse,
@@ -759,10 +868,7 @@ pub(super) fn simulate_inner(
                     params: &spec.params,
                     chain: &chain,
                     mechanism: Mechanism::Locked,
-                    reference: Reference::Circular {
-                        radius: spec.orbit.radius(),
-                        omega: spec.orbit.omega(),
-                    },
+                    reference: spec.reference(),
                 };
                 let new = match mode {
                     MechanismMode::Locked => {

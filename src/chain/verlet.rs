@@ -32,7 +32,8 @@
 //! # Limits
 //! The link damping (`ChainParams::damping`) makes the accelerations depend on the velocities, which
 //! the explicit kicks do not treat: a damped chain is refused with a clear error (use the implicit
-//! methods).
+//! methods). Atmospheric drag ([`super::environment`]) is refused for the same reason; J2 depends on the
+//! positions only and is integrated like gravity.
 
 use super::forces::{ChainModel, Mechanism};
 use super::idx_l;
@@ -78,7 +79,13 @@ pub fn omega_bound(model: &ChainModel, t: f64, y: &[f64]) -> f64 {
     let (rr, _) = model.reference.at(t);
     let r0 = [rr[0] + y[0], rr[1] + y[1], rr[2] + y[2]];
     let rn = (r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]).sqrt();
-    let grav = 3.0 * model.params.mu / (rn * rn * rn);
+    let mut grav = 3.0 * model.params.mu / (rn * rn * rn);
+    let env = &model.params.env;
+    if env.has_j2() {
+        // the J2 gradient's norm is below 33 J2 (R/r)^2 times 3 K / r^3 (each of its three terms bounded
+        // with |s| <= 1, `environment::Environment::j2_jvp`)
+        grav *= 1.0 + 33.0 * env.j2.abs() * (env.r_eq / rn).powi(2);
+    }
     // the reel's coupling to the points 0 and 1, and its own row
     let mut reel_point = [0.0; 2];
     let mut top = 0.0_f64;
@@ -275,6 +282,15 @@ where
             field: "damping",
             value: model.params.damping,
             allowed: "must be 0 for the Verlet method (damped links: use an implicit method)",
+        });
+    }
+    if model.params.env.has_drag() {
+        return Err(SolverError::Setting {
+            field: "drag",
+            value: 1.0,
+            allowed:
+                "must be off for the Verlet method (drag depends on the velocities, which its \
+                      explicit kicks do not treat: use tsit45 or an implicit method)",
         });
     }
     let len = model.chain.state_len();

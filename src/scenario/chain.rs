@@ -151,8 +151,17 @@ impl Scenario {
         )
         .map_err(&ve)?;
         let m_i = check("chain.m_i_kg", c.m_i_kg, M_I_KG, "up to 10 t").map_err(&ve)?;
+        let (env, initial_orbit) = super::environment::convert(
+            self.file.environment.as_ref(),
+            self.file.initial_orbit.as_ref(),
+            &model.orbit,
+            &model.sys,
+            l_end,
+        )
+        .map_err(&ve)?;
         let params = crate::chain::ChainParams::new(model.orbit.mu(), stiffness, damping, m_i)
-            .map_err(&ve)?;
+            .map_err(&ve)?
+            .with_environment(env);
         let rule = match c.velocity_rule {
             VelocityRuleName::Material => VelocityRule::Material,
             VelocityRuleName::Interpolated => VelocityRule::Interpolated,
@@ -183,6 +192,7 @@ impl Scenario {
                  tr_bdf2, bdf or tsit45)",
             )));
         }
+        check_environment_method(&method, &env).map_err(&ve)?;
         for (k, v) in [
             ("chain.d_theta_deg", c.d_theta_deg),
             ("chain.d_beta_deg", c.d_beta_deg),
@@ -262,6 +272,7 @@ impl Scenario {
             points_every: c.points_every,
             pos_scale: 1e3,
             vel_scale: 1.0,
+            initial_orbit,
         };
         spec.validate(l_end).map_err(&ve)?;
         check_step_budget(c, &spec, t_run).map_err(&ve)?;
@@ -302,6 +313,34 @@ impl Scenario {
             law_section: nominal.law_section,
             monte_carlo,
         })
+    }
+}
+
+/// The methods that cannot fly the environment's forces refuse them, naming the key: Verlet refuses
+/// drag (velocity-dependent, like the damping), the Rosenbrock methods J2 and drag (their exact
+/// Jacobian is the central field's; `chain::rosenbrock`).
+fn check_environment_method(
+    method: &ChainMethod,
+    env: &crate::chain::environment::Environment,
+) -> Result<(), ParamError> {
+    let drag_key = || {
+        ParamError::new(
+            "environment.atmosphere",
+            1.0,
+            "must be \"none\" with method = \"verlet\", \"rodas3\" or \"ros34pw2\" (drag depends on \
+             the velocities: use tsit45, esdirk34, tr_bdf2 or bdf)",
+        )
+    };
+    match method {
+        ChainMethod::Verlet { .. } if env.has_drag() => Err(drag_key()),
+        ChainMethod::Rosenbrock { .. } if env.has_j2() => Err(ParamError::new(
+            "environment.J2",
+            env.j2,
+            "must be 0 with method = \"rodas3\" or \"ros34pw2\" (their exact Jacobian is the \
+             central field's: use tsit45, esdirk34, tr_bdf2, bdf or verlet)",
+        )),
+        ChainMethod::Rosenbrock { .. } if env.has_drag() => Err(drag_key()),
+        _ => Ok(()),
     }
 }
 

@@ -20,6 +20,7 @@
 pub mod chain;
 pub mod claims;
 pub mod controller;
+pub mod environment;
 pub mod hints;
 pub mod limits;
 pub mod nominal;

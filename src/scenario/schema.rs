@@ -425,6 +425,12 @@ pub struct ScenarioFile {
     /// `[controller]` (chain scenarios): the sampled controller and brake actuator (absent: ideal).
     #[serde(default)]
     pub controller: Option<super::controller::ControllerSection>,
+    /// `[environment]` (chain scenarios): J2, drag and the air density (absent: none).
+    #[serde(default)]
+    pub environment: Option<super::environment::EnvironmentSection>,
+    /// `[initial_orbit]` (chain scenarios): an elliptic, inclined initial orbit (absent: `[orbit]`).
+    #[serde(default)]
+    pub initial_orbit: Option<super::environment::InitialOrbitSection>,
     /// The paper's values.
     #[serde(default)]
     pub paper: Vec<PaperValue>,
