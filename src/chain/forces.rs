@@ -329,9 +329,18 @@ impl ChainModel<'_> {
         let env = &self.params.env;
         let n = self.chain.n();
         let masses = &self.chain.masses;
+        // the reference point once (an ellipse's costs a Kepler solve)
+        let (rr, vr) = self.reference.at(t);
+        let absolute = |k: usize| {
+            let (q, w) = (v3(y, ir(k)), v3(y, iv(k)));
+            (
+                [rr[0] + q[0], rr[1] + q[1], rr[2] + q[2]],
+                [vr[0] + w[0], vr[1] + w[1], vr[2] + w[2]],
+            )
+        };
         if env.has_j2() {
             for k in 0..n {
-                let (r, _) = self.absolute(t, y, k);
+                let (r, _) = absolute(k);
                 let a = env.j2_acceleration(self.params.mu, r);
                 for j in 0..3 {
                     dy[iv(k) + j] += a[j];
@@ -348,9 +357,9 @@ impl ChainModel<'_> {
             }
             power += f[0] * v[0] + f[1] * v[1] + f[2] * v[2];
         };
-        let mut prev = self.absolute(t, y, 0);
+        let mut prev = absolute(0);
         for k in 0..n - 1 {
-            let next = self.absolute(t, y, k + 1);
+            let next = absolute(k + 1);
             let f = env.segment_drag(prev.0, prev.1, next.0, next.1);
             let half = [0.5 * f[0], 0.5 * f[1], 0.5 * f[2]];
             apply(dy, k, half, prev.1);
@@ -359,7 +368,7 @@ impl ChainModel<'_> {
         }
         for (b, k) in [(0, 0), (1, n - 1)] {
             if env.body_cda[b] > 0.0 {
-                let (r, v) = self.absolute(t, y, k);
+                let (r, v) = absolute(k);
                 apply(dy, k, env.body_drag(env.body_cda[b], r, v), v);
             }
         }
