@@ -611,3 +611,90 @@ fn val_environment_refusals_name_the_key() {
     assert_eq!(try_case("verlet", j2), "");
     assert_eq!(try_case("esdirk34", drag), "");
 }
+
+#[test]
+fn val_environment_law24_case_at_280_km() {
+    // The paper's law (24) case designed and flown at 280 km (validation/environment/, the table in
+    // validation/ENVIRONMENT.md): in every environment the feedback still tracks the program's length
+    // (to 10 m: the paper's own bar for the ideal separation, Delta L < 10 m) and the ledger closes (to
+    // 1e-4 of the drag work, as above; to 1e-3 J without drag, where the residuals of the paper cases
+    // are ~1e-5 J); with drag the lower body trails the vertical (a negative in-plane angle).
+    use tether_deploy::app::plot::{Dash, Figure, LegendPos, Series};
+    use tether_deploy::chain::measures::{end_body_relative, errors};
+    let mut angle_fig = Figure::new(
+        "Law (24) case at 280 km: tether angle from the local vertical",
+        "time (h)",
+        "in-plane angle of body 2 from body 1 (deg, negative: trailing)",
+    )
+    .legend(LegendPos::LowerLeft);
+    let mut alt_fig = Figure::new(
+        "Law (24) case at 280 km: altitude of the centre of mass",
+        "time (h)",
+        "|r_cm| - R_c of the design orbit (km)",
+    )
+    .legend(LegendPos::LowerLeft);
+    for (v, dash) in [
+        ("central", Dash::Solid),
+        ("j2", Dash::Dashed),
+        ("j2_drag", Dash::DashDot),
+    ] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("validation/environment/law24_280km_{v}.toml"));
+        let sc = tether_deploy::scenario::Scenario::load(&path)
+            .unwrap()
+            .chain()
+            .unwrap();
+        let (prog, run) = sc.case.run(|_, _| {}).unwrap();
+        let err = errors(&sc.case.spec, &prog, &run);
+        let last = run.samples.last().unwrap();
+        let a = end_body_relative(last);
+        let theta = a[1].atan2(-a[0]).to_degrees();
+        eprintln!(
+            "{v}: final l - L {:.3} m, max |l - L| {:.3} m, final angle {theta:.2} deg, max cm altitude \
+             deviation {:.1} km, W_drag {:.4e} J, residual {:.3e} J",
+            err.final_length_error_m,
+            err.max_length_error_m,
+            err.max_cm_altitude_deviation_m * 1e-3,
+            last.w_drag,
+            err.energy_balance_residual_j
+        );
+        assert!(err.max_length_error_m < 10.0);
+        let bound = if last.w_drag > 0.0 {
+            1e-4 * last.w_drag
+        } else {
+            1e-3
+        };
+        assert!(err.energy_balance_residual_j.abs() < bound);
+        if v == "j2_drag" {
+            assert!(theta < 0.0);
+        }
+        let rc = sc.case.spec.orbit.radius();
+        let label = match v {
+            "central" => "central field",
+            "j2" => "J2",
+            _ => "J2 and drag",
+        };
+        angle_fig = angle_fig.series(
+            Series::new(
+                label,
+                run.samples.iter().filter(|s| s.l > 100.0).map(|s| {
+                    let a = end_body_relative(s);
+                    (s.t / 3600.0, a[1].atan2(-a[0]).to_degrees())
+                }),
+            )
+            .dash(dash),
+        );
+        alt_fig = alt_fig.series(
+            Series::new(
+                label,
+                run.samples.iter().map(|s| {
+                    let r = (s.cm[0].powi(2) + s.cm[1].powi(2) + s.cm[2].powi(2)).sqrt();
+                    (s.t / 3600.0, (r - rc) * 1e-3)
+                }),
+            )
+            .dash(dash),
+        );
+    }
+    figure("law24_280km_angle.png", &angle_fig);
+    figure("law24_280km_altitude.png", &alt_fig);
+}
