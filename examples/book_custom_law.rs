@@ -45,7 +45,10 @@ impl TensionLaw for ConstantTension {
 pub fn report(args: &[String]) -> Result<String, Box<dyn Error>> {
     let f = match args.iter().position(|a| a == "--force") {
         None => 0.02,
-        Some(i) => args.get(i + 1).ok_or("--force needs a value (N)")?.parse::<f64>()?,
+        Some(i) => args
+            .get(i + 1)
+            .ok_or("--force needs a value (N)")?
+            .parse::<f64>()?,
     };
     if !(f.is_finite() && f >= 0.0) {
         return Err(format!("--force {f}: must be finite and >= 0 N").into());

@@ -54,7 +54,9 @@ pub fn report(args: &[String]) -> Result<String, Box<dyn Error>> {
         let (mu, kappa, sigma) = polynomial_coefficients(&model, &law);
         let p = inplane_polynomial(&model, &law);
         out += &format!("{name}:\n");
-        out += &format!("  mu = v_e/M_e = {mu:.9}, kappa = v_e L_end^2/J_e = {kappa:.9}, sigma = {sigma:.9}\n");
+        out += &format!(
+            "  mu = v_e/M_e = {mu:.9}, kappa = v_e L_end^2/J_e = {kappa:.9}, sigma = {sigma:.9}\n"
+        );
         out += &format!(
             "  p(s) = s^4 + {:.6} s^3 + {:.6} s^2 + {:.6} s + {:.6}   (s = lambda / Omega, a = {a}, b = {b})\n",
             p[1], p[2], p[3], p[4]
@@ -71,15 +73,26 @@ pub fn report(args: &[String]) -> Result<String, Box<dyn Error>> {
         // is the out-of-plane +-2i)
         let roots = polynomial_roots(&p);
         let ev = eigenvalues(&model, &law, Equilibrium::ThetaZero);
-        let mut inplane: Vec<_> = ev.iter().filter(|z| (z.im.abs() - 2.0).abs() > 1e-9 || z.re.abs() > 1e-9).collect();
+        let mut inplane: Vec<_> = ev
+            .iter()
+            .filter(|z| (z.im.abs() - 2.0).abs() > 1e-9 || z.re.abs() > 1e-9)
+            .collect();
         if inplane.len() != 4 {
             inplane = ev.iter().take(4).collect();
         }
         let worst = roots
             .iter()
-            .map(|r| inplane.iter().map(|z| (*r - **z).norm()).fold(f64::INFINITY, f64::min))
+            .map(|r| {
+                inplane
+                    .iter()
+                    .map(|z| (*r - **z).norm())
+                    .fold(f64::INFINITY, f64::min)
+            })
             .fold(0.0, f64::max);
-        let fmt: Vec<String> = ev.iter().map(|z| format!("{:.6}{:+.6}i", z.re, z.im)).collect();
+        let fmt: Vec<String> = ev
+            .iter()
+            .map(|z| format!("{:.6}{:+.6}i", z.re, z.im))
+            .collect();
         out += &format!("  eigenvalues / Omega: {}\n", fmt.join(", "));
         out += &format!("  quartic roots vs AD eigenvalues: max distance {worst:.1e}\n");
     }

@@ -60,11 +60,9 @@ fn built() -> Option<&'static (PathBuf, String)> {
         let bin = tools()?;
         let dest = repo().join(format!("target/book-test-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dest);
-        let path = std::env::join_paths(
-            std::iter::once(bin.clone()).chain(std::env::split_paths(
-                &std::env::var_os("PATH").unwrap_or_default(),
-            )),
-        )
+        let path = std::env::join_paths(std::iter::once(bin.clone()).chain(std::env::split_paths(
+            &std::env::var_os("PATH").unwrap_or_default(),
+        )))
         .unwrap();
         let t = Instant::now();
         let out = Command::new(bin.join("mdbook"))
@@ -145,7 +143,11 @@ fn book_builds_without_warnings() {
         .lines()
         .filter(|l| l.contains("WARN") || l.contains("ERROR") || l.contains("rror"))
         .collect();
-    assert!(bad.is_empty(), "mdbook printed warnings or errors:\n{}", bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "mdbook printed warnings or errors:\n{}",
+        bad.join("\n")
+    );
     // every chapter SUMMARY.md lists was written
     let summary = read(&repo().join("docs/src/SUMMARY.md"));
     let listed: Vec<&str> = summary
@@ -187,9 +189,16 @@ fn book_links_anchors_and_images_resolve() {
                     None => (target.clone(), None),
                 };
                 let path = path.split('?').next().unwrap().to_string();
-                let file = if path.is_empty() { page.clone() } else { dir.join(&path) };
+                let file = if path.is_empty() {
+                    page.clone()
+                } else {
+                    dir.join(&path)
+                };
                 if !file.is_file() {
-                    broken.push(format!("{name}: {kind} {target} -> {} missing", file.display()));
+                    broken.push(format!(
+                        "{name}: {kind} {target} -> {} missing",
+                        file.display()
+                    ));
                     continue;
                 }
                 if attr == "src" && path.ends_with(".png") {
@@ -218,7 +227,12 @@ fn book_links_anchors_and_images_resolve() {
         assert!(dir.join("katex/fonts").join(font).is_file(), "{font}");
     }
     eprintln!("checked: {checked:?}; {} distinct images", images.len());
-    assert!(broken.is_empty(), "{} broken:\n{}", broken.len(), broken.join("\n"));
+    assert!(
+        broken.is_empty(),
+        "{} broken:\n{}",
+        broken.len(),
+        broken.join("\n")
+    );
     // every figure a chapter's Markdown references is an image of the built book
     let mut referenced = BTreeSet::new();
     for e in std::fs::read_dir(repo().join("docs/src")).unwrap() {
@@ -230,7 +244,10 @@ fn book_links_anchors_and_images_resolve() {
         }
     }
     let lost: Vec<_> = referenced.difference(&images).collect();
-    assert!(!referenced.is_empty() && lost.is_empty(), "figures not in the built book: {lost:?}");
+    assert!(
+        !referenced.is_empty() && lost.is_empty(),
+        "figures not in the built book: {lost:?}"
+    );
 }
 
 /// A command shown in the book: the line as shown, its page, and why it is slow (None: cheap).
@@ -262,9 +279,14 @@ fn commands(dir: &Path) -> Vec<Shown> {
                 if cmd.is_empty() || cmd.starts_with('#') {
                     continue;
                 }
-                let slow = comment
-                    .find("[slow:")
-                    .map(|k| comment[k + 6..].split(']').next().unwrap().trim().to_string());
+                let slow = comment.find("[slow:").map(|k| {
+                    comment[k + 6..]
+                        .split(']')
+                        .next()
+                        .unwrap()
+                        .trim()
+                        .to_string()
+                });
                 out.push(Shown {
                     line: cmd.to_string(),
                     page: name.clone(),
@@ -281,7 +303,11 @@ fn commands(dir: &Path) -> Vec<Shown> {
 /// (`paper-cases/`, `validation/`) copied and `figures/` absent, so nothing a command writes (`reproduce`
 /// rewrites `figures/` and `validation/REPORT.md`) lands in the repository; the folders only read are linked.
 fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tether-book-{}-{:?}", std::process::id(), std::thread::current().id()));
+    let dir = std::env::temp_dir().join(format!(
+        "tether-book-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     for copy in ["paper-cases", "validation"] {
@@ -311,7 +337,10 @@ fn mapped(line: &str) -> Result<String, String> {
         };
         let exe = Path::new(bin).parent().unwrap().join("examples").join(name);
         if !exe.is_file() {
-            return Err(format!("{} not built (cargo build --release --examples)", exe.display()));
+            return Err(format!(
+                "{} not built (cargo build --release --examples)",
+                exe.display()
+            ));
         }
         return Ok(format!("{} {args}", exe.display()));
     }
@@ -347,7 +376,10 @@ fn run(line: &str, dir: &Path, limit: Duration) -> Result<f64, String> {
         if t.elapsed() > limit {
             let _ = child.kill();
             let _ = child.wait();
-            return Err(format!("still running after {} s (killed)", limit.as_secs()));
+            return Err(format!(
+                "still running after {} s (killed)",
+                limit.as_secs()
+            ));
         }
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -360,9 +392,18 @@ fn book_commands_run() {
     let (slow, cheap): (Vec<&Shown>, Vec<&Shown>) = shown.iter().partition(|s| s.slow.is_some());
     // the book shows the examples and the subcommands of every chapter: if the extraction found few,
     // it is the extraction that is broken
-    assert!(cheap.len() >= 20, "only {} cheap commands found", cheap.len());
+    assert!(
+        cheap.len() >= 20,
+        "only {} cheap commands found",
+        cheap.len()
+    );
     for s in &slow {
-        eprintln!("slow, not run here ({}): {}  [{}]", s.page, s.line, s.slow.as_ref().unwrap());
+        eprintln!(
+            "slow, not run here ({}): {}  [{}]",
+            s.page,
+            s.line,
+            s.slow.as_ref().unwrap()
+        );
     }
     let work = scratch();
     let mut failed = Vec::new();
@@ -374,7 +415,13 @@ fn book_commands_run() {
         }
     }
     let _ = std::fs::remove_dir_all(&work);
-    assert!(failed.is_empty(), "{} of {} commands failed:\n{}", failed.len(), cheap.len(), failed.join("\n"));
+    assert!(
+        failed.is_empty(),
+        "{} of {} commands failed:\n{}",
+        failed.len(),
+        cheap.len(),
+        failed.join("\n")
+    );
 }
 
 #[test]
@@ -472,15 +519,25 @@ fn book_renders_its_mathematics_in_chromium() {
         let html = read(&page);
         let built_count = count(main(&html), "class=\"katex\"");
         let _ = std::fs::remove_dir_all(&profile);
-        let dom = headless(&chrome, &profile, &["--dump-dom".into()], &format!("file://{}", page.display()));
+        let dom = headless(
+            &chrome,
+            &profile,
+            &["--dump-dom".into()],
+            &format!("file://{}", page.display()),
+        );
         // counted in <main>: mdBook's script copies headings (some with formulas) into the sidebar
-        let (n, errors) = (count(main(&dom), "class=\"katex\""), count(&dom, "katex-error"));
+        let (n, errors) = (
+            count(main(&dom), "class=\"katex\""),
+            count(&dom, "katex-error"),
+        );
         // the attribute theme/fontcheck.js sets once document.fonts is ready
         let fonts = dom
             .split_once("data-katex-fonts=\"")
             .map(|(_, r)| r.split('"').next().unwrap().to_string())
             .unwrap_or_else(|| "(not set: the page's script did not run)".into());
-        report.push(format!("{name:24} {n:4} formulas, {errors} errors, fonts: {fonts}"));
+        report.push(format!(
+            "{name:24} {n:4} formulas, {errors} errors, fonts: {fonts}"
+        ));
         total += n;
         if !dom.contains("</html>") {
             failures.push(format!("{name}: no DOM from chromium"));
@@ -489,7 +546,9 @@ fn book_renders_its_mathematics_in_chromium() {
             failures.push(format!("{name}: {errors} katex-error"));
         }
         if n != built_count {
-            failures.push(format!("{name}: {n} formulas in the browser, {built_count} in the file"));
+            failures.push(format!(
+                "{name}: {n} formulas in the browser, {built_count} in the file"
+            ));
         }
         // a page with formulas must have had the KaTeX fonts loaded from the book's own files
         if n > 0 && !fonts.contains("KaTeX_Main") {
@@ -499,11 +558,18 @@ fn book_renders_its_mathematics_in_chromium() {
     eprintln!("{}", report.join("\n"));
     // the chapters that derive must carry their formulas (a preprocessor that silently did nothing
     // would leave $...$ as text): counts measured when the book was written, 11 to 281 a chapter
-    for (page, at_least) in [("equations.html", 50), ("stability.html", 50), ("derivation.html", 100), ("system.html", 20)] {
+    for (page, at_least) in [
+        ("equations.html", 50),
+        ("stability.html", 50),
+        ("derivation.html", 100),
+        ("system.html", 20),
+    ] {
         let html = read(&dir.join(page));
         let n = count(&html, "class=\"katex\"");
         if n < at_least {
-            failures.push(format!("{page}: {n} formulas, expected at least {at_least}"));
+            failures.push(format!(
+                "{page}: {n} formulas, expected at least {at_least}"
+            ));
         }
     }
     // one screenshot of a chapter, for a person to look at (docs/screenshots/ keeps the one the book's
@@ -513,12 +579,19 @@ fn book_renders_its_mathematics_in_chromium() {
     headless(
         &chrome,
         &profile,
-        &[format!("--screenshot={}", shot.display()), "--window-size=1100,1400".into()],
+        &[
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1100,1400".into(),
+        ],
         &format!("file://{}", dir.join("stability.html").display()),
     );
     let png = std::fs::read(&shot).unwrap_or_default();
     if !(png.starts_with(b"\x89PNG") && png.len() > 50_000) {
-        failures.push(format!("screenshot {}: {} bytes", shot.display(), png.len()));
+        failures.push(format!(
+            "screenshot {}: {} bytes",
+            shot.display(),
+            png.len()
+        ));
     }
     eprintln!("{total} formulas in all; screenshot {}", shot.display());
     let _ = std::fs::remove_dir_all(&profile);

@@ -13,7 +13,9 @@ mod book_stability;
 
 use tether_deploy::control::laws::Relay27;
 use tether_deploy::control::program::{NominalProgram, ProgramSpec, StopCondition};
-use tether_deploy::design::stability::{inplane_polynomial, polynomial_roots, EndStateLaw, VeInLaw};
+use tether_deploy::design::stability::{
+    inplane_polynomial, polynomial_roots, EndStateLaw, VeInLaw,
+};
 use tether_deploy::nominal::{NominalModel, NominalState};
 
 fn args(s: &[&str]) -> Vec<String> {
@@ -22,7 +24,10 @@ fn args(s: &[&str]) -> Vec<String> {
 
 /// The number that follows `key` in `text` (up to the next space, comma or parenthesis).
 fn number_after(text: &str, key: &str) -> f64 {
-    let i = text.find(key).unwrap_or_else(|| panic!("`{key}` not in:\n{text}")) + key.len();
+    let i = text
+        .find(key)
+        .unwrap_or_else(|| panic!("`{key}` not in:\n{text}"))
+        + key.len();
     let rest = text[i..].trim_start();
     let end = rest.find([' ', ',', ')', '\n']).unwrap_or(rest.len());
     rest[..end]
@@ -51,11 +56,18 @@ fn book_lagrange_closed_form_equals_the_ad_lagrange_equations() {
     assert!(text.contains("36 states"), "{text}");
     // the coefficients at 30 km from their closed forms (19): v_e = (20 - 6)(10 + 3)/30, M_e = 14 * 16 / 30,
     // J_e / L^2 = (12*20*10 - 8*6*10 + 4*6*20 - 3*36)/(12*30)
-    let (m_e, v_e, j_e) = (14.0 * 16.0 / 30.0, 14.0 * 13.0 / 30.0, (2400.0 - 480.0 + 480.0 - 108.0) / 360.0);
+    let (m_e, v_e, j_e) = (
+        14.0 * 16.0 / 30.0,
+        14.0 * 13.0 / 30.0,
+        (2400.0 - 480.0 + 480.0 - 108.0) / 360.0,
+    );
     // printed to 6 decimals
     assert!((number_after(&text, "M_e =") - m_e).abs() < 1e-6, "{text}");
     assert!((number_after(&text, "v_e =") - v_e).abs() < 1e-6, "{text}");
-    assert!((number_after(&text, "J_e / L^2 =") - j_e).abs() < 1e-6, "{text}");
+    assert!(
+        (number_after(&text, "J_e / L^2 =") - j_e).abs() < 1e-6,
+        "{text}"
+    );
 }
 
 #[test]
@@ -63,7 +75,10 @@ fn book_lagrange_weightless_tether_is_the_dumbbell() {
     let text = book_lagrange::report(&args(&["--rho", "0"])).unwrap();
     for key in ["M_e =", "v_e =", "J_e / L^2 ="] {
         // m1^0 m2 / M = 200 / 30, printed to 6 decimals
-        assert!((number_after(&text, key) - 200.0 / 30.0).abs() < 1e-6, "{key}: {text}");
+        assert!(
+            (number_after(&text, key) - 200.0 / 30.0).abs() < 1e-6,
+            "{key}: {text}"
+        );
     }
     assert_eq!(number_after(&text, "R_e ="), 0.0, "{text}");
     // the model's accelerations against the dumbbell formulas, both printed to 10 significant digits:
@@ -77,14 +92,21 @@ fn book_lagrange_weightless_tether_is_the_dumbbell() {
     // and with the weighted tether they differ (the book's point): more than 10 % in L''
     let weighted = book_lagrange::report(&[]).unwrap();
     let line = weighted.lines().find(|l| l.contains("L'' =")).unwrap();
-    let (v, d) = (number_after(line, "L'' ="), number_after(line, "dumbbell formula"));
+    let (v, d) = (
+        number_after(line, "L'' ="),
+        number_after(line, "dumbbell formula"),
+    );
     assert!((v - d).abs() > 0.1 * d.abs(), "{line}");
 }
 
 #[test]
 fn book_librations_are_sqrt3_and_2_omega_for_every_system() {
     let text = book_librations::report().unwrap();
-    let rows: Vec<&str> = text.lines().skip(1).filter(|l| !l.starts_with("sqrt")).collect();
+    let rows: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .filter(|l| !l.starts_with("sqrt"))
+        .collect();
     assert_eq!(rows.len(), 4, "{text}");
     for row in rows {
         let v: Vec<f64> = row.split_whitespace().map(|x| x.parse().unwrap()).collect();
@@ -111,7 +133,10 @@ fn book_stability_a_star_is_sigma_and_b_star_is_a_double_root() {
     // root just below b* and two just above (a double real root at b*): 1e-6 is 1000 times the bisection
     // tolerance and far below the distance to any other transition
     let model = NominalModel::paper();
-    for (ve, b_star) in [(VeInLaw::Variable, b_stars[0]), (VeInLaw::FrozenAtEnd, b_stars[1])] {
+    for (ve, b_star) in [
+        (VeInLaw::Variable, b_stars[0]),
+        (VeInLaw::FrozenAtEnd, b_stars[1]),
+    ] {
         let real_roots = |b: f64| {
             let law = EndStateLaw::new(&model, 5.0, b, 30e3, ve).unwrap();
             polynomial_roots(&inplane_polynomial(&model, &law))
