@@ -14,13 +14,15 @@ bin="$root/bin"
 have() { [[ -x "$bin/$1" ]] && "$bin/$1" --version 2>/dev/null | grep -qF "$2"; }
 if ! have mdbook "v$MDBOOK_VERSION"; then
     echo "docs/tools.sh: installing mdbook $MDBOOK_VERSION into $root" >&2
-    cargo install --quiet --locked --force --root "$root" --version "$MDBOOK_VERSION" \
+    cargo install --quiet --locked --force --root "$root" --target-dir "$root/build" --version "$MDBOOK_VERSION" \
         --no-default-features --features search mdbook >&2
 fi
 if ! have mdbook-katex "$KATEX_VERSION"; then
     echo "docs/tools.sh: installing mdbook-katex $KATEX_VERSION into $root" >&2
-    cargo install --quiet --locked --force --root "$root" --version "$KATEX_VERSION" mdbook-katex >&2
+    cargo install --quiet --locked --force --root "$root" --target-dir "$root/build" --version "$KATEX_VERSION" mdbook-katex >&2
 fi
+# the two share most of their dependencies: one target folder compiles those once; then it goes
+rm -rf "$root/build"
 have mdbook "v$MDBOOK_VERSION" && have mdbook-katex "$KATEX_VERSION" || {
     echo "docs/tools.sh: the tools in $bin are not the pinned versions" >&2
     exit 1
