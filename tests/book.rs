@@ -522,7 +522,7 @@ fn book_renders_its_mathematics_in_chromium() {
         let dom = headless(
             &chrome,
             &profile,
-            &["--dump-dom".into()],
+            &["--dump-dom".into(), "--window-size=1100,1400".into()],
             &format!("file://{}", page.display()),
         );
         // counted in <main>: mdBook's script copies headings (some with formulas) into the sidebar
@@ -535,9 +535,20 @@ fn book_renders_its_mathematics_in_chromium() {
             .split_once("data-katex-fonts=\"")
             .map(|(_, r)| r.split('"').next().unwrap().to_string())
             .unwrap_or_else(|| "(not set: the page's script did not run)".into());
+        // display formulas wider than the text column at a 1100 px window (theme/fontcheck.js)
+        let wide = dom
+            .split_once("data-katex-overflow=\"")
+            .and_then(|(_, r)| r.split('"').next().unwrap().parse::<usize>().ok());
         report.push(format!(
-            "{name:24} {n:4} formulas, {errors} errors, fonts: {fonts}"
+            "{name:24} {n:4} formulas, {errors} errors, {} too wide, fonts: {fonts}",
+            wide.map_or("?".into(), |w| w.to_string())
         ));
+        // the appendix is sympy's output (validation/derivation.md), whose longest formulas scroll
+        if name != "derivation.html" && wide != Some(0) {
+            failures.push(format!(
+                "{name}: {wide:?} display formulas wider than the page"
+            ));
+        }
         total += n;
         if !dom.contains("</html>") {
             failures.push(format!("{name}: no DOM from chromium"));
