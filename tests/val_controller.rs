@@ -458,6 +458,19 @@ fn val_controller_study_refuses_bad_periods_and_writes_nothing() {
         assert!(e.to_string().contains(key), "{e}");
         assert!(!out.exists(), "nothing written");
     }
+    // the delay sweep's values
+    use tether_deploy::app::commands::controller::{controller_study_with, DelaySweep};
+    for (delays, period, key) in [
+        (vec![0.0], 0.05, "--delays"),
+        (vec![f64::NAN], 0.05, "--delays"),
+        (vec![20.0], 0.05, "--delays"),
+        (vec![0.01], 0.0, "--delay-period"),
+    ] {
+        let sweep = DelaySweep { delays, period };
+        let e = controller_study_with(&f, Some(out.clone()), &[0.05], 10.0, &sweep).unwrap_err();
+        assert!(e.to_string().contains(key), "{e}");
+        assert!(!out.exists(), "nothing written");
+    }
 }
 
 #[test]
@@ -512,4 +525,90 @@ fn val_controller_no_step_crosses_an_instant() {
         }
         assert_eq!(checked, 1999);
     }
+}
+
+#[test]
+fn val_controller_capstan_brake_follows_the_capstan_equation() {
+    // A capstan brake (mu = 0.3, F_in = 5 mN) with its wrap range set so that both ends act: the least
+    // wrap gives a tenth of the way from the smallest to the largest command of the loop without limits,
+    // the largest wrap half the largest command. Every command is F_in e^(mu theta) for a theta in the
+    // range (the wrap angle recovered from the command lies in [theta_min, theta_max] and gives the
+    // command back to 1e-13 relative, one log and one exp); both limits are reached (the force at the
+    // limit angle, bit for bit); and the energy ledger closes as in the ledger test above (10 x the
+    // continuous run's residual + 1e-4 J), since the brake's work is integrated whatever the force.
+    use tether_deploy::control::sampled::Capstan;
+    let case = law24_case();
+    let residual = |run: &ChainRun| {
+        let (a, b) = (&run.samples[0], run.samples.last().unwrap());
+        b.energy + b.w_brake + b.w_rest - b.w_insert - a.energy
+    };
+    let (cont, _, _) = short_run(&case, 1500.0, ChainMethod::Explicit, None);
+    let rc = residual(&cont);
+    let free = ControllerSpec::sampled_only(0.02, case.spec.f_min);
+    let (_, _, log) = short_run(&case, 1500.0, ChainMethod::Explicit, Some(&free));
+    let f_top = log.iter().map(|r| r.command).fold(0.0, f64::max);
+    let f_bot = log.iter().map(|r| r.command).fold(f64::INFINITY, f64::min);
+    let (mu, f_in) = (0.3, 0.005);
+    let low = f_bot + 0.1 * (f_top - f_bot);
+    let cap = Capstan {
+        mu,
+        f_in,
+        theta_min: (low / f_in).ln() / mu,
+        theta_max: (0.5 * f_top / f_in).ln() / mu,
+    };
+    assert!(cap.theta_min > 0.0 && cap.theta_max > cap.theta_min);
+    let ctl = ControllerSpec {
+        capstan: Some(cap),
+        ..free
+    };
+    let (run, _, log) = short_run(&case, 1500.0, ChainMethod::Explicit, Some(&ctl));
+    for r in &log {
+        let theta = (r.command / f_in).ln() / mu;
+        assert!(
+            theta >= cap.theta_min - 1e-12 && theta <= cap.theta_max + 1e-12,
+            "theta {theta}"
+        );
+        assert!((cap.force(theta) / r.command - 1.0).abs() < 1e-13);
+    }
+    assert!(log.iter().any(|r| r.command == cap.force(cap.theta_max)));
+    assert!(log.iter().any(|r| r.command == cap.force(cap.theta_min)));
+    let rs = residual(&run);
+    eprintln!("capstan: residual {rs:e} J (continuous {rc:e} J), wrap [{}, {}] rad", cap.theta_min, cap.theta_max);
+    assert!(rs.abs() < 10.0 * rc.abs() + 1e-4, "residual {rs} J");
+}
+
+#[test]
+fn val_controller_capstan_keys_are_refused_by_name() {
+    // A capstan key without its partner, mu out of range, a wrap range upside down: errors naming the key.
+    let base = std::fs::read_to_string(common::case_path("chain_law24_fig5a.toml")).unwrap();
+    for (extra, key) in [
+        ("capstan_mu = 0.3", "controller.capstan_input_tension_N"),
+        ("capstan_mu = 5.0\ncapstan_input_tension_N = 0.01", "controller.capstan_mu"),
+        (
+            "capstan_mu = 0.3\ncapstan_input_tension_N = 0.01\ncapstan_wrap_min_rad = 3.0\ncapstan_wrap_max_rad = 1.0",
+            "controller.capstan_wrap_max_rad",
+        ),
+    ] {
+        let text = format!("{base}\n[controller]\nsample_period_s = 0.05\n{extra}\n");
+        let e = tether_deploy::scenario::Scenario::parse("capstan.toml", &text)
+            .and_then(|s| s.chain().map(|_| ()))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{extra}: {e}");
+    }
+}
+
+#[test]
+fn val_controller_section_is_refused_in_a_nominal_scenario() {
+    // Before: `[controller]` in a nominal scenario was parsed and silently ignored (only the chain reads
+    // it). Now the file is refused with the section named and the way out.
+    let base = std::fs::read_to_string(common::case_path("law24_fig2.toml")).unwrap();
+    let text = format!("{base}\n[controller]\nsample_period_s = 0.05\n");
+    let e = tether_deploy::scenario::Scenario::parse("nominal_ctl.toml", &text)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("[controller]") && e.contains("nominal"), "{e}");
+    // the file without the section still loads
+    assert!(tether_deploy::scenario::Scenario::parse("nominal.toml", &base).is_ok());
 }

@@ -337,3 +337,20 @@ fn val_loop_critical_delay_tends_to_the_continuous_one() {
         "{tau_c} vs {want}"
     );
 }
+
+#[test]
+fn val_loop_delay_boundary_predicted_vs_simulated() {
+    // The boundary in the delay at T_s = 0.05 s, by the same procedure as the period's above (the
+    // library's `boundary_check`: two points from l = 2 km, 300 s, bisection of the nonlinear chain on
+    // the decay of the high-passed rate error): the simulated critical delay must lie within 2.5e-4 s
+    // (0.5 % of T_s, the finite window's resolution carried to the delay) of the predicted range. And the
+    // period's boundary through the same library function agrees with the test above (0.5 %).
+    use tether_deploy::app::studies::controller::{delay_boundary, period_boundary};
+    let case = common::chain("chain_law24_fig5a.toml").case;
+    let d = delay_boundary(&case, 0.05, (0.005, 0.03)).unwrap();
+    eprintln!("delay: predicted {:?}, simulated {}", d.predicted, d.simulated);
+    assert!(d.outside() <= 2.5e-4, "{d:?}");
+    let p = period_boundary(&case).unwrap();
+    eprintln!("period: predicted {:?}, simulated {}", p.predicted, p.simulated);
+    assert!(p.outside() <= 0.005 * p.predicted.0.min(p.predicted.1), "{p:?}");
+}

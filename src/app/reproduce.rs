@@ -131,6 +131,10 @@ pub fn reproduce(o: &ReproduceOptions) -> Result<String, AnyError> {
     report.push_str(&tuning(&mut files, o)?);
     if o.studies {
         report.push_str(&studies_section(&mut files, o)?);
+        log("sampled controller and gain design");
+        report.push_str(&super::commands::controller::reproduce_section(
+            &mut files, &o.cases, figs,
+        )?);
     }
     let report_path = o.validation.join("REPORT.md");
     files.add(&report_path, report.as_bytes())?;

@@ -61,6 +61,64 @@ enum Command {
         /// Length of the time history, s.
         #[arg(long, default_value_t = 300.0)]
         history_s: f64,
+        /// Delays of the delay sweep, s (comma-separated; empty: no delay sweep).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "0.002,0.005,0.01,0.0125,0.015,0.02,0.03,0.05,0.1"
+        )]
+        delays: Vec<f64>,
+        /// Sampling period of the delay sweep, s.
+        #[arg(long, default_value_t = 0.05)]
+        delay_period: f64,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Choose the feedback gains (p_l, p_V) of the law (23) on a chain scenario with [controller] and
+    /// [monte_carlo] (issue 15): LQR on the linearised sampled loop, then Nelder-Mead on the percentile
+    /// of max |l - L| over the Monte Carlo of separation errors (ideal law, common random numbers)
+    /// subject to a least damping ratio of the sampled loop; the paper's and the designed gains flown
+    /// on a fresh sample, ideal and under [controller]. Writes <name>_gain_design.csv,
+    /// <name>_gain_distributions.csv/.png.
+    DesignGains {
+        /// Chain scenario file (with [controller] and [monte_carlo]).
+        scenario: PathBuf,
+        /// In-sample runs (the objective), from the scenario's seed.
+        #[arg(long, default_value_t = 40)]
+        runs: usize,
+        /// Runs of the fresh sample (ideal law).
+        #[arg(long, default_value_t = 200)]
+        validation_runs: usize,
+        /// Seed of the fresh sample (not the scenario's).
+        #[arg(long, default_value_t = 1)]
+        validation_seed: u64,
+        /// Runs of the fresh sample flown under [controller] (0: none; about 5 s each at 20 Hz).
+        #[arg(long, default_value_t = 20)]
+        sampled_runs: usize,
+        /// Percentile of max |l - L| minimised.
+        #[arg(long, default_value_t = 95.0)]
+        percentile: f64,
+        /// Weight of the median in the objective (p + w p50: ties of the percentile broken by the median).
+        #[arg(long, default_value_t = 0.01)]
+        median_weight: f64,
+        /// Least damping ratio of the sampled loop's poles, in (0, 1).
+        #[arg(long, default_value_t = 0.2)]
+        min_damping: f64,
+        /// LQR (Bryson) length error weight, m.
+        #[arg(long, default_value_t = 10.0)]
+        lqr_length_m: f64,
+        /// LQR (Bryson) rate error weight, m/s.
+        #[arg(long, default_value_t = 0.1)]
+        lqr_rate_m_per_s: f64,
+        /// LQR (Bryson) brake force weight, N.
+        #[arg(long, default_value_t = 1.0)]
+        lqr_force_n: f64,
+        /// Most Nelder-Mead iterations.
+        #[arg(long, default_value_t = 40)]
+        max_iters: u64,
+        #[command(flatten)]
+        method: MethodArgs,
         /// Output folder (default: out/<scenario name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -260,8 +318,58 @@ fn execute(command: Command) -> Result<String, AnyError> {
             scenario,
             periods,
             history_s,
+            delays,
+            delay_period,
             out,
-        } => commands::controller::controller_study(&scenario, out, &periods, history_s),
+        } => commands::controller::controller_study_with(
+            &scenario,
+            out,
+            &periods,
+            history_s,
+            &commands::controller::DelaySweep {
+                delays,
+                period: delay_period,
+            },
+        ),
+        Command::DesignGains {
+            scenario,
+            runs,
+            validation_runs,
+            validation_seed,
+            sampled_runs,
+            percentile,
+            median_weight,
+            min_damping,
+            lqr_length_m,
+            lqr_rate_m_per_s,
+            lqr_force_n,
+            max_iters,
+            method,
+            out,
+        } => {
+            use tether_deploy::app::commands::gains::{design_gains_command, GainOptions};
+            let d = GainOptions::default();
+            let o = GainOptions {
+                runs,
+                validation_runs,
+                validation_seed,
+                sampled_runs,
+                percentile,
+                median_weight,
+                zeta_min: min_damping,
+                lqr: tether_deploy::design::gains::LqrWeights {
+                    length: lqr_length_m,
+                    rate: lqr_rate_m_per_s,
+                    force: lqr_force_n,
+                },
+                search: tether_deploy::design::gains::SearchSettings {
+                    max_iters,
+                    ..d.search
+                },
+                method: method.resolve()?,
+            };
+            design_gains_command(&scenario, out, &o).map(|(s, _)| s)
+        }
         Command::Tune {
             scenario,
             out,

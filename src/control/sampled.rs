@@ -56,6 +56,58 @@ pub struct ControllerSpec {
     pub brake_lag: f64,
     /// Slew-rate limit S of the actuator, N/s (> 0; infinity: no limit).
     pub brake_slew: f64,
+    /// A capstan ("barberpole") brake whose command is a wrap angle (`None`: the command is the force).
+    pub capstan: Option<Capstan>,
+}
+
+/// A capstan ("barberpole") brake: the tether wraps a post by the angle theta, and the
+/// Euler-Eytelwein (capstan) equation gives the tension it holds back, F = F_in e^(mu theta), F_in the
+/// tension on the slack side (a pre-tensioner), mu the friction coefficient. The controller commands the
+/// wrap angle theta_k = ln(u_k / F_in) / mu of the law's force u_k, limited to [theta_min, theta_max];
+/// the brake force is F_in e^(mu theta_k). The actuator's lag and slew act on that force (the wrap
+/// mechanism's own dynamics in angle are not modelled).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Capstan {
+    /// Friction coefficient mu (> 0).
+    pub mu: f64,
+    /// Input (slack-side) tension F_in, N (> 0).
+    pub f_in: f64,
+    /// Least wrap angle theta_min, rad (>= 0).
+    pub theta_min: f64,
+    /// Largest wrap angle theta_max, rad (>= theta_min).
+    pub theta_max: f64,
+}
+
+impl Capstan {
+    /// F_in e^(mu theta), N.
+    pub fn force(&self, theta: f64) -> f64 {
+        self.f_in * (self.mu * theta).exp()
+    }
+
+    /// The wrap angle commanded for the force `u` (N): ln(u / F_in) / mu limited to [theta_min,
+    /// theta_max] (theta_min for u <= 0), rad.
+    pub fn angle(&self, u: f64) -> f64 {
+        if u.is_nan() || u <= 0.0 {
+            return self.theta_min;
+        }
+        ((u / self.f_in).ln() / self.mu).clamp(self.theta_min, self.theta_max)
+    }
+
+    /// Check the values.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        crate::params::positive("capstan mu", self.mu)?;
+        crate::params::positive("capstan F_in", self.f_in)?;
+        crate::params::non_negative("capstan theta_min", self.theta_min)?;
+        crate::params::finite("capstan theta_max", self.theta_max)?;
+        if self.theta_max < self.theta_min {
+            return Err(ParamError::new(
+                "capstan theta_max",
+                self.theta_max,
+                "must be >= theta_min",
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl ControllerSpec {
@@ -77,6 +129,7 @@ impl ControllerSpec {
             brake_max: f64::INFINITY,
             brake_lag: 0.0,
             brake_slew: f64::INFINITY,
+            capstan: None,
         }
     }
 
@@ -107,6 +160,9 @@ impl ControllerSpec {
             if v.is_nan() || v <= 0.0 {
                 return Err(ParamError::new(name, v, "must be > 0 (infinity: no limit)"));
             }
+        }
+        if let Some(c) = &self.capstan {
+            c.validate()?;
         }
         Ok(())
     }
@@ -298,7 +354,8 @@ pub struct Record {
     pub l_meas: f64,
     /// Measured rate V_m,k, m/s.
     pub v_meas: f64,
-    /// Command u_k (law (23) on the measurements, limited to [0, F_max]), N.
+    /// Command u_k (law (23) on the measurements, limited to [0, F_max]; with a capstan, the force
+    /// F_in e^(mu theta_k) of the commanded wrap angle), N.
     pub command: f64,
 }
 
@@ -405,7 +462,10 @@ impl SampledController {
             if self.history.len() > self.spec.rate_window {
                 self.history.pop_front();
             }
-            let u = law(tk, lm, vm).clamp(0.0, self.spec.brake_max);
+            let mut u = law(tk, lm, vm).clamp(0.0, self.spec.brake_max);
+            if let Some(c) = &self.spec.capstan {
+                u = c.force(c.angle(u));
+            }
             self.log.push(Record {
                 t: tk,
                 l_true: l,
@@ -428,6 +488,29 @@ impl SampledController {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn capstan_angle_inverts_the_capstan_equation() {
+        // inside the range: F_in e^(mu theta(u)) = u to round-off (1e-14 relative: one exp of one log);
+        // outside: the force at the limit, exactly
+        let c = Capstan {
+            mu: 0.3,
+            f_in: 0.01,
+            theta_min: 0.5,
+            theta_max: 4.0 * std::f64::consts::PI,
+        };
+        for u in [0.02, 0.1, 1.0, 2.5] {
+            let f = c.force(c.angle(u));
+            assert!((f / u - 1.0).abs() < 1e-14, "{u}: {f}");
+        }
+        assert_eq!(c.angle(1e-6), 0.5);
+        assert_eq!(c.angle(0.0), 0.5);
+        assert_eq!(c.force(c.angle(1e6)), c.force(4.0 * std::f64::consts::PI));
+        assert_eq!(
+            c.force(c.angle(1e6)),
+            0.01 * (0.3 * 4.0 * std::f64::consts::PI).exp()
+        );
+    }
 
     #[test]
     fn actuator_closed_form_matches_a_fine_integration() {

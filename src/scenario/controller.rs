@@ -6,7 +6,7 @@
 //! value and the allowed range.
 
 use super::limits::{check, Range, FORCE_N};
-use crate::control::sampled::ControllerSpec;
+use crate::control::sampled::{Capstan, ControllerSpec};
 use crate::params::ParamError;
 use serde::Deserialize;
 
@@ -71,6 +71,102 @@ pub struct ControllerSection {
     /// Slew-rate limit of the actuator, N/s (default: none).
     #[serde(default)]
     pub brake_slew_N_per_s: Option<f64>,
+    /// Capstan brake: friction coefficient mu (dimensionless; with `capstan_input_tension_N`: the
+    /// command is a wrap angle).
+    #[serde(default)]
+    pub capstan_mu: Option<f64>,
+    /// Capstan brake: input (slack-side) tension F_in, N.
+    #[serde(default)]
+    pub capstan_input_tension_N: Option<f64>,
+    /// Capstan brake: least wrap angle, rad (default 0).
+    #[serde(default)]
+    pub capstan_wrap_min_rad: Option<f64>,
+    /// Capstan brake: largest wrap angle, rad (default 4 pi, two turns).
+    #[serde(default)]
+    pub capstan_wrap_max_rad: Option<f64>,
+}
+
+/// Capstan friction coefficient mu (dimensionless).
+pub const CAPSTAN_MU: Range = Range::above(0.0, 2.0);
+/// Capstan input tension, N.
+pub const CAPSTAN_INPUT_N: Range = Range::above(0.0, 1e4);
+/// Capstan wrap angle, rad (16 turns).
+pub const CAPSTAN_WRAP_RAD: Range = Range::closed(0.0, 32.0 * std::f64::consts::PI);
+
+fn capstan(c: &ControllerSection) -> Result<Option<Capstan>, ParamError> {
+    let any = c.capstan_mu.is_some()
+        || c.capstan_input_tension_N.is_some()
+        || c.capstan_wrap_min_rad.is_some()
+        || c.capstan_wrap_max_rad.is_some();
+    if !any {
+        return Ok(None);
+    }
+    let (Some(mu), Some(f_in)) = (c.capstan_mu, c.capstan_input_tension_N) else {
+        let missing = if c.capstan_mu.is_none() {
+            "controller.capstan_mu"
+        } else {
+            "controller.capstan_input_tension_N"
+        };
+        return Err(ParamError::new(
+            missing,
+            f64::NAN,
+            "a capstan brake needs both controller.capstan_mu and controller.capstan_input_tension_N",
+        ));
+    };
+    let mu = check("controller.capstan_mu", mu, CAPSTAN_MU, "a friction coefficient")?;
+    let f_in = check(
+        "controller.capstan_input_tension_N",
+        f_in,
+        CAPSTAN_INPUT_N,
+        "the slack-side tension",
+    )?;
+    let lo = check(
+        "controller.capstan_wrap_min_rad",
+        c.capstan_wrap_min_rad.unwrap_or(0.0),
+        CAPSTAN_WRAP_RAD,
+        "a wrap angle (16 turns at most)",
+    )?;
+    let hi = check(
+        "controller.capstan_wrap_max_rad",
+        c.capstan_wrap_max_rad.unwrap_or(4.0 * std::f64::consts::PI),
+        CAPSTAN_WRAP_RAD,
+        "a wrap angle (16 turns at most)",
+    )?;
+    if hi < lo {
+        return Err(ParamError::new(
+            "controller.capstan_wrap_max_rad",
+            hi,
+            format!(
+                "must be >= controller.capstan_wrap_min_rad = {}",
+                crate::params::format_value(lo)
+            ),
+        ));
+    }
+    Ok(Some(Capstan {
+        mu,
+        f_in,
+        theta_min: lo,
+        theta_max: hi,
+    }))
+}
+
+/// Refuse `[controller]` in a scenario that is not a chain scenario: only the chain model has the
+/// mechanism a controller flies (the nominal model follows its program ideally), so the section would be
+/// silently ignored.
+pub fn check_kind(file: &super::schema::ScenarioFile) -> Result<(), String> {
+    use super::schema::ScenarioKind;
+    let kind = match file.kind {
+        ScenarioKind::Chain => return Ok(()),
+        ScenarioKind::Nominal => "nominal",
+        ScenarioKind::VeCurves => "ve_curves",
+    };
+    if file.controller.is_some() {
+        return Err(format!(
+            "[controller] is only for chain scenarios (kind = \"chain\"): this one is kind = \"{kind}\", \
+             whose model follows its program ideally; remove [controller] or use kind = \"chain\" with a [chain] section"
+        ));
+    }
+    Ok(())
 }
 
 fn default_window() -> u64 {
@@ -185,6 +281,7 @@ pub fn to_spec(
         brake_max: f_max,
         brake_lag: lag,
         brake_slew: slew,
+        capstan: capstan(c)?,
     };
     spec.validate()?;
     Ok(spec)

@@ -106,6 +106,7 @@ impl Scenario {
             file,
         };
         sc.check_paper_values()?;
+        controller::check_kind(&sc.file).map_err(|m| sc.parse_err(m))?;
         Ok(sc)
     }
 

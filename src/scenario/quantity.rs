@@ -155,6 +155,12 @@ quantities! {
     CoarseSegmentEndOffsetChange = "coarse_segment_end_offset_change", Study, "-", "|Q(coarsest) - Q(finest)| / |Q(finest)| of the end point offset in the convergence study of the law 24 case with its separation error";
     /// Study: the largest length error at the coarsest segments against the finest.
     CoarseSegmentMaxLengthErrorChange = "coarse_segment_max_length_error_change", Study, "-", "|Q(coarsest) - Q(finest)| / |Q(finest)| of max |l - L| in the same study";
+    /// Study: the simulated stability onset in T_s against the linearised loop's prediction.
+    SampledOnsetPeriodOutsidePrediction = "sampled_onset_period_outside_prediction", Study, "-", "distance of the simulated onset period of the sampled loop from the linearised loop's predicted range, relative to the range's lower end (0: inside; issue 15)";
+    /// Study: the simulated critical delay against the linearised loop's prediction.
+    SampledCriticalDelayOutsidePrediction = "sampled_critical_delay_outside_prediction_s", Study, "s", "distance of the simulated critical delay at T_s = 0.05 s from the linearised loop's predicted range, s (0: inside)";
+    /// Study: the designed gains' percentile against the paper's gains'.
+    DesignedOverPaperGainsP95 = "designed_over_paper_gains_p95", Study, "-", "95th percentile of max |l - L| over a fresh Monte Carlo sample of separation errors (ideal law) with the designed gains over that with the paper's (0.243, 7.824) (issue 15)";
 }
 
 /// How our value is compared with the paper's (`bound` in the files).

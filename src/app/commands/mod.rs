@@ -4,6 +4,7 @@
 
 pub mod campaign;
 pub mod controller;
+pub mod gains;
 pub mod studies;
 pub mod tune;
 

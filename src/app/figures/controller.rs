@@ -14,6 +14,47 @@ pub fn controller_periods(
     predicted: &[(String, f64)],
     path: &Path,
 ) -> Result<(), PlotError> {
+    controller_sweep(
+        title,
+        "sampling period T_s, s",
+        "sampled law (23), no delay, exact measurements",
+        "onset",
+        points,
+        predicted,
+        path,
+    )
+}
+
+/// The sampled controller's delay sweep (issue 15): as [`controller_periods`] against the delay tau
+/// (`points[i].period` holds the delay, s) at the sampling period `period` (s), with the predicted
+/// critical delays of the linearised loop.
+pub fn controller_delays(
+    title: &str,
+    period: f64,
+    points: &[crate::app::studies::controller::PeriodPoint],
+    predicted: &[(String, f64)],
+    path: &Path,
+) -> Result<(), PlotError> {
+    controller_sweep(
+        title,
+        "delay tau, s",
+        &format!("sampled law (23), T_s = {period} s, exact measurements"),
+        "critical delay",
+        points,
+        predicted,
+        path,
+    )
+}
+
+fn controller_sweep(
+    title: &str,
+    x_label: &str,
+    sweep_label: &str,
+    what: &str,
+    points: &[crate::app::studies::controller::PeriodPoint],
+    predicted: &[(String, f64)],
+    path: &Path,
+) -> Result<(), PlotError> {
     use crate::app::plot::MarkerShape;
     let panels = [(0usize, "max |l - L|, m"), (1, "max |V_l - V|, m/s")];
     let figs: Vec<Figure> = panels
@@ -33,16 +74,12 @@ pub fn controller_periods(
             let (ymin, ymax) = pts
                 .iter()
                 .fold((f64::INFINITY, 0.0f64), |a, p| (a.0.min(p.1), a.1.max(p.1)));
-            let mut f = Figure::new(
-                format!("{title}: {label}"),
-                "sampling period T_s, s",
-                *label,
-            )
+            let mut f = Figure::new(format!("{title}: {label}"), x_label, *label)
             .log_x(true)
             .log_y(true)
             .legend(LegendPos::UpperLeft);
             f = f.series(
-                Series::new("sampled law (23), no delay, exact measurements", pts)
+                Series::new(sweep_label, pts)
                     .color(0, 90, 200)
                     .markers(MarkerShape::Circle),
             );
@@ -62,7 +99,7 @@ pub fn controller_periods(
                 let col = PALETTE[(i + 2) % PALETTE.len()];
                 f = f.series(
                     Series::new(
-                        format!("predicted onset {name}: {}", format_number(*tc, 4)),
+                        format!("predicted {what}, {name}: {}", format_number(*tc, 4)),
                         [(*tc, ymin * 0.5), (*tc, ymax * 2.0)],
                     )
                     .color(col.0, col.1, col.2)

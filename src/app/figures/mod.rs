@@ -12,12 +12,14 @@ use std::path::Path;
 
 pub mod controller;
 pub mod design;
+pub mod gains;
 pub mod paper;
 pub mod studies;
 pub mod tuning;
 
-pub use controller::{controller_history, controller_periods};
+pub use controller::{controller_delays, controller_history, controller_periods};
 pub use design::{relay_family, stability_map};
+pub use gains::gain_distributions;
 pub use paper::{fig2, fig3, fig4, fig5};
 pub use studies::{convergence, monte_carlo, sweep, work_precision};
 pub use tuning::tune_contour;

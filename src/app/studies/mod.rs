@@ -9,6 +9,7 @@
 
 pub mod controller;
 pub mod convergence;
+pub mod gains;
 pub mod monte_carlo;
 pub mod sweep;
 pub mod work_precision;
