@@ -39,7 +39,7 @@ fn val_gains_riccati_scalar_closed_form_and_fixed_point() {
     // Scalar DARE p = a^2 p - a^2 b^2 p^2 / (r + b^2 p) + q has the positive root of
     // b^2 p^2 + (r - q b^2 - a^2 r) p - q r = 0; the doubling algorithm agrees to 1e-12 relative (it
     // converges quadratically to the fixed point; the remaining error is round-off).
-    for (a, b, q, r) in [(1.0, 0.5, 2.0, 1.0), (0.9, -0.05, 1e-2, 1.0), (1.2, 1.0, 1.0, 10.0)] {
+    for (a, b, q, r) in [(1.0f64, 0.5f64, 2.0f64, 1.0f64), (0.9, -0.05, 1e-2, 1.0), (1.2, 1.0, 1.0, 10.0)] {
         let c = r - q * b * b - a * a * r;
         let want = (-c + (c * c + 4.0 * b * b * q * r).sqrt()) / (2.0 * b * b);
         let m = |v: f64| DMatrix::from_element(1, 1, v);
@@ -59,9 +59,10 @@ fn val_gains_lqr_on_the_sampled_loop() {
     // entries span ~1e4, so 1e-12 is ~1e4 eps); (2) the doubling solution equals 20000 steps of the plain
     // Riccati recursion from P = Q (an independent method, linear convergence at the slowest closed-loop
     // pole's rate; 1e-8 relative); (3) the sampled state feedback is stable; (4) the measured gains are
-    // pinned: K = (1.2052, -4.6677, -1.2521, -0.052466) with the opposite sign of the standard -K
-    // (B holds the brake's minus), law gains (K1 + K3, K2 + K4) = (0.0469, 4.720) N/m, N s/m, to 1e-3
-    // relative (printed to 4-5 digits by design-gains).
+    // pinned: K = (-1.2052, 4.6677, 1.2521, 0.052466) in the law's sign (u = K x: the force grows with
+    // the stretch dd - dl of the first section, 1.2 N/m, and with the release rate), law gains
+    // (K1 + K3, K2 + K4) = (0.0469, 4.720) N/m, N s/m, to 1e-3 relative (printed to 4-5 digits by
+    // design-gains).
     let w = LqrWeights {
         length: 10.0,
         rate: 0.1,
@@ -93,7 +94,7 @@ fn val_gains_lqr_on_the_sampled_loop() {
     }
     let rel = (&p - &l.p).norm() / l.p.norm();
     assert!(rel < 1e-8, "doubling vs recursion: {rel}");
-    let want = [1.2052, -4.6677, -1.2521, -0.052466];
+    let want = [-1.2052, 4.6677, 1.2521, 0.052466];
     for (k, w) in l.k.iter().zip(want) {
         assert!((k / w - 1.0).abs() < 1e-3, "K {:?}", l.k);
     }

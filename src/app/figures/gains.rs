@@ -51,7 +51,7 @@ pub fn gain_distributions(r: &GainReport, ctl: &str, path: &Path) -> Result<(), 
             )
             .log_x(true)
             .y_range(0.0, 1.0)
-            .legend(LegendPos::UpperLeft);
+            .legend(LegendPos::LowerRight);
             for (name, st, sampled, col) in &sets {
                 let v = get(st);
                 let pq = tail_percentile(v, q);
