@@ -5,9 +5,10 @@
 //! The tools: `mdbook` and `mdbook-katex` from `$TETHER_BOOK_TOOLS/bin` (default `target/book-tools/bin`,
 //! where `docs/tools.sh` installs the pinned versions) or the PATH; `chromium` from `$TETHER_CHROMIUM` or
 //! the PATH. Where one is missing the test prints why and passes, unless `TETHER_BOOK_REQUIRED=1` (set
-//! by `docs/ci.sh`, which installs them), where it fails. The commands marked `# [slow: ...]` are listed
-//! by `book_commands_run` and run by the ignored `book_slow_commands` (those that need a cluster or PyPI
-//! are only listed).
+//! by `docs/ci.sh`, which installs them), where it fails; `TETHER_BOOK_DEFERRED=1` (set by `.ci/run` for
+//! its `cargo test --release`, which precedes `docs/ci.sh`) skips them there so they run once. The
+//! commands marked `# [slow: ...]` are listed by `book_commands_run` and run by the ignored
+//! `book_slow_commands` (those that need a cluster, GNU parallel or PyPI are only listed).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -34,6 +35,10 @@ fn missing<T>(why: String) -> Option<T> {
 
 /// The folder holding mdbook and mdbook-katex, or None (skipped).
 fn tools() -> Option<PathBuf> {
+    if !required() && std::env::var("TETHER_BOOK_DEFERRED").is_ok_and(|v| v == "1") {
+        eprintln!("skipped: TETHER_BOOK_DEFERRED=1 (.ci/run runs the book's tests in docs/ci.sh)");
+        return None;
+    }
     let cached = std::env::var_os("TETHER_BOOK_TOOLS")
         .map(PathBuf::from)
         .unwrap_or_else(|| repo().join("target/book-tools"))
