@@ -4,7 +4,9 @@
 #   mdbook-katex 0.10.0 (KaTeX 0.16.4, rendering at build time; its CSS and fonts are in docs/src/katex/)
 # The folder is $TETHER_BOOK_TOOLS, by default target/book-tools/ of the checkout; nothing is done when
 # both binaries are there at these versions. Prints the folder's bin/ on stdout (for PATH).
-# Needs cargo and crates.io (about 3-4 minutes of compiling on two cores the first time).
+# Needs cargo, a C compiler (mdbook-katex builds QuickJS) and crates.io. The first time it compiles for
+# about 3 minutes on two idle cores (mdbook ~2 min, mdbook-katex ~1 min); measured 20 min (1208 s) from
+# an empty CARGO_HOME on two cores shared with builds at a load of ~8.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MDBOOK_VERSION=0.5.3
