@@ -573,7 +573,10 @@ fn val_controller_capstan_brake_follows_the_capstan_equation() {
     assert!(log.iter().any(|r| r.command == cap.force(cap.theta_max)));
     assert!(log.iter().any(|r| r.command == cap.force(cap.theta_min)));
     let rs = residual(&run);
-    eprintln!("capstan: residual {rs:e} J (continuous {rc:e} J), wrap [{}, {}] rad", cap.theta_min, cap.theta_max);
+    eprintln!(
+        "capstan: residual {rs:e} J (continuous {rc:e} J), wrap [{}, {}] rad",
+        cap.theta_min, cap.theta_max
+    );
     assert!(rs.abs() < 10.0 * rc.abs() + 1e-4, "residual {rs} J");
 }
 

@@ -20,7 +20,8 @@ fn paper_plant(l_rest: f64) -> LoopPlant {
 }
 
 fn encoder_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/controller/chain_law24_fig5a_encoder.toml")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("validation/controller/chain_law24_fig5a_encoder.toml")
 }
 
 /// The constraint at 20 Hz, rate over two samples, no delay (the encoder scenario's controller).
@@ -39,7 +40,11 @@ fn val_gains_riccati_scalar_closed_form_and_fixed_point() {
     // Scalar DARE p = a^2 p - a^2 b^2 p^2 / (r + b^2 p) + q has the positive root of
     // b^2 p^2 + (r - q b^2 - a^2 r) p - q r = 0; the doubling algorithm agrees to 1e-12 relative (it
     // converges quadratically to the fixed point; the remaining error is round-off).
-    for (a, b, q, r) in [(1.0f64, 0.5f64, 2.0f64, 1.0f64), (0.9, -0.05, 1e-2, 1.0), (1.2, 1.0, 1.0, 10.0)] {
+    for (a, b, q, r) in [
+        (1.0f64, 0.5f64, 2.0f64, 1.0f64),
+        (0.9, -0.05, 1e-2, 1.0),
+        (1.2, 1.0, 1.0, 10.0),
+    ] {
         let c = r - q * b * b - a * a * r;
         let want = (-c + (c * c + 4.0 * b * b * q * r).sqrt()) / (2.0 * b * b);
         let m = |v: f64| DMatrix::from_element(1, 1, v);
@@ -70,7 +75,11 @@ fn val_gains_lqr_on_the_sampled_loop() {
     };
     let l = lqr(&paper_plant(3000.0), 0.05, &w).unwrap();
     assert!(l.residual < 1e-12, "residual {}", l.residual);
-    assert!(l.closed_loop_radius < 1.0, "radius {}", l.closed_loop_radius);
+    assert!(
+        l.closed_loop_radius < 1.0,
+        "radius {}",
+        l.closed_loop_radius
+    );
     // the plain recursion on the same discretisation
     let (a, b) = paper_plant(3000.0).matrices();
     let n = a.nrows();
@@ -125,7 +134,7 @@ fn val_gains_search_meets_the_constraint_on_a_known_objective() {
     // point that satisfies the constraint exactly (it is an evaluated feasible point), (3) be no worse
     // than its feasible start, (4) end on the constraint (the optimum of a convex objective over this
     // set is on its boundary): least damping within 0.02 of zeta_min (Nelder-Mead's simplex shrinks
-    // against the barrier; measured 0.2007), and (5) be deterministic.
+    // against the barrier; measured 0.20000001 at (0.298, 4.436)), and (5) be deterministic.
     let c = constraint_20hz(0.2);
     let calls = AtomicUsize::new(0);
     let bad = AtomicUsize::new(0);
@@ -146,6 +155,11 @@ fn val_gains_search_meets_the_constraint_on_a_known_objective() {
     assert_eq!(bad.load(Ordering::Relaxed), 0);
     assert!(calls.load(Ordering::Relaxed) > 10);
     let best = d.best;
+    eprintln!(
+        "best {best:?} after {} calls; start {:?}",
+        calls.load(Ordering::Relaxed),
+        d.start
+    );
     assert!(best.damping >= 0.2);
     assert!(best.objective.unwrap() <= d.start.objective.unwrap());
     assert!(best.damping - 0.2 < 0.02, "damping {}", best.damping);
@@ -256,4 +270,30 @@ fn val_gains_command_refuses_bad_input_and_writes_nothing() {
     .to_string();
     assert!(e.contains("--percentile"), "{e}");
     assert!(!out.exists());
+}
+
+#[test]
+#[ignore = "slow: the reproduce-sized controller study and gain design (about 6 minutes on 2 cores)"]
+fn slow_reproduce_controller_section() {
+    // The section `reproduce` writes for issue 15, into a temporary folder: the claims rows are there
+    // with computed verdicts, and the figures are staged.
+    use tether_deploy::app::io::FileSet;
+    let figs = common::tmp("gains_reproduce");
+    let _ = std::fs::remove_dir_all(&figs);
+    let mut files = FileSet::new();
+    let cases = Path::new(env!("CARGO_MANIFEST_DIR")).join("paper-cases");
+    let s = tether_deploy::app::commands::controller::reproduce_section(&mut files, &cases, &figs)
+        .unwrap();
+    println!("{s}");
+    for q in [
+        "sampled_onset_period_outside_prediction",
+        "sampled_critical_delay_outside_prediction_s",
+        "designed_over_paper_gains_p95",
+    ] {
+        assert!(s.contains(q), "{q} in the section");
+    }
+    files.publish().unwrap();
+    assert!(figs
+        .join("controller/chain_law24_fig5a_encoder_gain_distributions.png")
+        .exists());
 }

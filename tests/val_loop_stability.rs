@@ -348,9 +348,18 @@ fn val_loop_delay_boundary_predicted_vs_simulated() {
     use tether_deploy::app::studies::controller::{delay_boundary, period_boundary};
     let case = common::chain("chain_law24_fig5a.toml").case;
     let d = delay_boundary(&case, 0.05, (0.005, 0.03)).unwrap();
-    eprintln!("delay: predicted {:?}, simulated {}", d.predicted, d.simulated);
+    eprintln!(
+        "delay: predicted {:?}, simulated {}",
+        d.predicted, d.simulated
+    );
     assert!(d.outside() <= 2.5e-4, "{d:?}");
     let p = period_boundary(&case).unwrap();
-    eprintln!("period: predicted {:?}, simulated {}", p.predicted, p.simulated);
-    assert!(p.outside() <= 0.005 * p.predicted.0.min(p.predicted.1), "{p:?}");
+    eprintln!(
+        "period: predicted {:?}, simulated {}",
+        p.predicted, p.simulated
+    );
+    assert!(
+        p.outside() <= 0.005 * p.predicted.0.min(p.predicted.1),
+        "{p:?}"
+    );
 }

@@ -256,7 +256,9 @@ pub fn lqr(plant: &LoopPlant, period: f64, w: &LqrWeights) -> Result<Lqr, GainEr
         ("force weight", w.force),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(GainError::Setting(format!("LQR {name} must be > 0, got {v}")));
+            return Err(GainError::Setting(format!(
+                "LQR {name} must be > 0, got {v}"
+            )));
         }
     }
     let (a, b) = plant.matrices();
@@ -269,12 +271,7 @@ pub fn lqr(plant: &LoopPlant, period: f64, w: &LqrWeights) -> Result<Lqr, GainEr
     let (p, steps) = dare(&phi, &gamma, &q, &r)?;
     let residual = riccati_residual(&phi, &gamma, &q, &r, &p);
     let s = &r + gamma.transpose() * &p * &gamma;
-    let kstd = s
-        .try_inverse()
-        .ok_or(GainError::Riccati(steps))?
-        * gamma.transpose()
-        * &p
-        * &phi;
+    let kstd = s.try_inverse().ok_or(GainError::Riccati(steps))? * gamma.transpose() * &p * &phi;
     // the optimal control of x_(k+1) = Phi x_k + Gamma u_k is u = -Kstd x; Gamma already holds the
     // brake's minus sign, so the law's u = K x has K = -Kstd
     let k: DVector<f64> = (-kstd.row(0).transpose()).into_owned();

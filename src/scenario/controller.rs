@@ -107,13 +107,18 @@ fn capstan(c: &ControllerSection) -> Result<Option<Capstan>, ParamError> {
         } else {
             "controller.capstan_input_tension_N"
         };
-        return Err(ParamError::new(
+        return Err(ParamError::choice(
             missing,
-            f64::NAN,
+            "missing",
             "a capstan brake needs both controller.capstan_mu and controller.capstan_input_tension_N",
         ));
     };
-    let mu = check("controller.capstan_mu", mu, CAPSTAN_MU, "a friction coefficient")?;
+    let mu = check(
+        "controller.capstan_mu",
+        mu,
+        CAPSTAN_MU,
+        "a friction coefficient",
+    )?;
     let f_in = check(
         "controller.capstan_input_tension_N",
         f_in,

@@ -170,7 +170,10 @@ pub fn controller_study_into(
         let _ = writeln!(text, "  delay sweep at T_s = {} s:", sweep.period);
         sweep_rows(&delay_points, "tau", &mut dcsv, &mut text);
         for (name, t) in &predicted_delays {
-            let _ = writeln!(text, "  predicted critical delay ({name}): tau_c = {t:.6} s");
+            let _ = writeln!(
+                text,
+                "  predicted critical delay ({name}): tau_c = {t:.6} s"
+            );
         }
     }
     files.add(
@@ -276,13 +279,17 @@ pub fn reproduce_section(
     let sc = Scenario::load(&path)?;
     let base = sc.chain()?.case;
     let pb = period_boundary(&base).map_err(|e| format!("boundary in T_s: {e}"))?;
-    let db = delay_boundary(&base, 0.05, (0.005, 0.03)).map_err(|e| format!("boundary in tau: {e}"))?;
+    let db =
+        delay_boundary(&base, 0.05, (0.005, 0.03)).map_err(|e| format!("boundary in tau: {e}"))?;
     let mut ours = std::collections::BTreeMap::new();
     ours.insert(
         Quantity::SampledOnsetPeriodOutsidePrediction,
         pb.outside() / pb.predicted.0.min(pb.predicted.1),
     );
-    ours.insert(Quantity::SampledCriticalDelayOutsidePrediction, db.outside());
+    ours.insert(
+        Quantity::SampledCriticalDelayOutsidePrediction,
+        db.outside(),
+    );
     ours.insert(
         Quantity::DesignedOverPaperGainsP95,
         g.fresh[1].length_percentile(95.0) / g.fresh[0].length_percentile(95.0),

@@ -80,8 +80,8 @@ pub struct GainReport {
     /// The least damping ratio and the spectral radius of the sampled loop at the paper's, the LQR's and
     /// the designed gains.
     pub margins: [(f64, f64); 3],
-    /// In-sample objective at the paper's and the LQR's gains (None: not feasible, not simulated there
-    /// by the search; still evaluated here).
+    /// In-sample statistics at the paper's and the LQR's gains (evaluated whether they satisfy the
+    /// constraint or not).
     pub in_sample: [GainStats; 2],
     /// Fresh sample, ideal law: paper's, designed.
     pub fresh: [GainStats; 2],
@@ -97,7 +97,7 @@ pub fn gain_design(path: &Path, o: &GainOptions) -> Result<GainReport, AnyError>
         method: crate::chain::rosenbrock::RosenbrockMethod::Rodas3,
         rtol: Some(ChainMethod::RODAS3_RTOL),
     });
-    let (sc, cs) = load_chain(path, Some(method))?;
+    let (_, cs) = load_chain(path, Some(method))?;
     let p = path.display();
     let mut mc = cs.monte_carlo.ok_or_else(|| {
         format!("{p}: design-gains needs a [monte_carlo] section (the separation errors)")
@@ -160,12 +160,9 @@ pub fn gain_design(path: &Path, o: &GainOptions) -> Result<GainReport, AnyError>
     // when neither is feasible)
     let cand = [(l.gains, &lqr_in), (PAPER_GAINS, &paper_in)];
     let feasible = |g: (f64, f64)| con.violation(g.0, g.1) == 0.0;
-    let start = match cand
-        .iter()
-        .filter(|(g, _)| feasible(*g))
-        .min_by(|a, b| {
-            objective_of(a.1, q, o.median_weight).total_cmp(&objective_of(b.1, q, o.median_weight))
-        }) {
+    let start = match cand.iter().filter(|(g, _)| feasible(*g)).min_by(|a, b| {
+        objective_of(a.1, q, o.median_weight).total_cmp(&objective_of(b.1, q, o.median_weight))
+    }) {
         Some(c) => c.0,
         // neither feasible: the LQR's gains scaled down by 0.9^k until the constraint holds
         None => (0..100)
@@ -178,7 +175,7 @@ pub fn gain_design(path: &Path, o: &GainOptions) -> Result<GainReport, AnyError>
     let best = (design.best.p_l, design.best.p_v);
     let margin = |g: (f64, f64)| (con.damping(g.0, g.1), con.radius(g.0, g.1));
     let margins = [margin(PAPER_GAINS), margin(l.gains), margin(best)];
-    let mut fresh_spec = mc.clone();
+    let mut fresh_spec = mc;
     fresh_spec.seed = o.validation_seed;
     fresh_spec.runs = o.validation_runs;
     let bar = progress_bar(2 * o.validation_runs, "fresh sample");
@@ -189,14 +186,13 @@ pub fn gain_design(path: &Path, o: &GainOptions) -> Result<GainReport, AnyError>
     bar.finish_and_clear();
     let mut sampled = Vec::new();
     if o.sampled_runs > 0 {
-        let mut s_spec = fresh_spec.clone();
+        let mut s_spec = fresh_spec;
         s_spec.runs = o.sampled_runs;
         let bar = progress_bar(2 * o.sampled_runs, "sampled controller");
         sampled.push(evaluate(&base, &s_spec, PAPER_GAINS, true, &|| bar.inc(1))?);
         sampled.push(evaluate(&base, &s_spec, best, true, &|| bar.inc(1))?);
         bar.finish_and_clear();
     }
-    let _ = sc;
     Ok(GainReport {
         lqr: l,
         design,

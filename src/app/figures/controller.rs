@@ -75,9 +75,9 @@ fn controller_sweep(
                 .iter()
                 .fold((f64::INFINITY, 0.0f64), |a, p| (a.0.min(p.1), a.1.max(p.1)));
             let mut f = Figure::new(format!("{title}: {label}"), x_label, *label)
-            .log_x(true)
-            .log_y(true)
-            .legend(LegendPos::UpperLeft);
+                .log_x(true)
+                .log_y(true)
+                .legend(LegendPos::UpperLeft);
             f = f.series(
                 Series::new(sweep_label, pts)
                     .color(0, 90, 200)

@@ -8,6 +8,11 @@ use crate::app::plot::{format_number, Dash, Figure, LegendPos, MarkerShape, Plot
 use crate::app::studies::gains::{tail_percentile, GainStats};
 use std::path::Path;
 
+/// A curve: its name, statistics, whether under the sampled controller, colour.
+type Curve<'a> = (String, &'a GainStats, bool, (u8, u8, u8));
+/// Which distribution of a [`GainStats`] a panel shows.
+type Pick = fn(&GainStats) -> &Vec<f64>;
+
 /// The empirical CDF of the finite values: (x_(i), i / n), i = 1..n, as a staircase.
 fn ecdf(values: &[f64]) -> Vec<(f64, f64)> {
     let mut v: Vec<f64> = values.to_vec();
@@ -29,15 +34,20 @@ fn ecdf(values: &[f64]) -> Vec<(f64, f64)> {
 /// objective marked with a dot on each curve (value in the legend).
 pub fn gain_distributions(r: &GainReport, ctl: &str, path: &Path) -> Result<(), PlotError> {
     let q = r.options.percentile;
-    let mut sets: Vec<(String, &GainStats, bool, (u8, u8, u8))> = vec![
+    let mut sets: Vec<Curve<'_>> = vec![
         ("paper's, ideal law".into(), &r.fresh[0], false, (0, 0, 0)),
-        ("designed, ideal law".into(), &r.fresh[1], false, (200, 0, 0)),
+        (
+            "designed, ideal law".into(),
+            &r.fresh[1],
+            false,
+            (200, 0, 0),
+        ),
     ];
     if let [a, b] = r.sampled.as_slice() {
         sets.push((format!("paper's, sampled ({ctl})"), a, true, (0, 0, 0)));
         sets.push(("designed, sampled".into(), b, true, (200, 0, 0)));
     }
-    let panels: [(&str, fn(&GainStats) -> &Vec<f64>); 2] = [
+    let panels: [(&str, Pick); 2] = [
         ("max |l - L|, m", |s| &s.max_length_error),
         ("end body offset, m", |s| &s.end_body_offset),
     ];
