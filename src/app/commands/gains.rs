@@ -409,7 +409,7 @@ pub fn design_gains_into(
         })
         .unwrap_or_default();
     files.add_with(&fig, |tmp| -> Result<(), AnyError> {
-        crate::app::figures::gain_distributions(&r, &ctl, tmp)?;
+        crate::app::figures::gain_distributions(&r.fresh, &r.sampled, o.percentile, &ctl, tmp)?;
         Ok(())
     })?;
     Ok((summary(&r, &path.display().to_string()), r))

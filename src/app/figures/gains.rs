@@ -3,7 +3,6 @@
 //! scenario's sampled controller, with the objective's percentile marked on each curve.
 
 use super::save_grid;
-use crate::app::commands::gains::GainReport;
 use crate::app::plot::{format_number, Dash, Figure, LegendPos, MarkerShape, PlotError, Series};
 use crate::app::studies::gains::{tail_percentile, GainStats};
 use std::path::Path;
@@ -30,30 +29,41 @@ fn ecdf(values: &[f64]) -> Vec<(f64, f64)> {
 }
 
 /// Two panels (log x): the empirical CDFs of max |l - L| and of the end body's offset for the paper's
-/// and the designed gains, ideal (dashed) and under the controller `ctl` (solid); the percentile of the
-/// objective marked with a dot on each curve (value in the legend).
-pub fn gain_distributions(r: &GainReport, ctl: &str, path: &Path) -> Result<(), PlotError> {
-    let q = r.options.percentile;
+/// and the designed gains (`fresh`: ideal law, dashed; `sampled`: under the controller described by
+/// `ctl`, solid; each [paper's, designed]); the percentile `q` marked on each curve (value in the
+/// legend).
+pub fn gain_distributions(
+    fresh: &[GainStats; 2],
+    sampled: &[GainStats],
+    q: f64,
+    ctl: &str,
+    path: &Path,
+) -> Result<(), PlotError> {
     let mut sets: Vec<Curve<'_>> = vec![
-        ("paper's, ideal law".into(), &r.fresh[0], false, (0, 0, 0)),
-        (
-            "designed, ideal law".into(),
-            &r.fresh[1],
-            false,
-            (200, 0, 0),
-        ),
+        ("paper's, ideal law".into(), &fresh[0], false, (0, 0, 0)),
+        ("designed, ideal law".into(), &fresh[1], false, (200, 0, 0)),
     ];
-    if let [a, b] = r.sampled.as_slice() {
+    if let [a, b] = sampled {
         sets.push((format!("paper's, sampled ({ctl})"), a, true, (0, 0, 0)));
         sets.push(("designed, sampled".into(), b, true, (200, 0, 0)));
     }
-    let panels: [(&str, Pick); 2] = [
-        ("max |l - L|, m", |s| &s.max_length_error),
-        ("end body offset, m", |s| &s.end_body_offset),
+    // the legend where the curves leave room: lower right for the length error (the curves rise at
+    // the left), upper left for the offset (they rise in the middle)
+    let panels: [(&str, Pick, LegendPos); 2] = [
+        (
+            "max |l - L|, m",
+            |s| &s.max_length_error,
+            LegendPos::LowerRight,
+        ),
+        (
+            "end body offset, m",
+            |s| &s.end_body_offset,
+            LegendPos::UpperLeft,
+        ),
     ];
     let figs: Vec<Figure> = panels
         .iter()
-        .map(|(label, get)| {
+        .map(|(label, get, legend)| {
             let mut f = Figure::new(
                 format!("Empirical CDF of {label} (fresh sample)"),
                 *label,
@@ -61,7 +71,7 @@ pub fn gain_distributions(r: &GainReport, ctl: &str, path: &Path) -> Result<(), 
             )
             .log_x(true)
             .y_range(0.0, 1.0)
-            .legend(LegendPos::LowerRight);
+            .legend(*legend);
             for (name, st, sampled, col) in &sets {
                 let v = get(st);
                 let pq = tail_percentile(v, q);
