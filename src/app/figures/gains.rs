@@ -44,34 +44,25 @@ pub fn gain_distributions(
         ("designed, ideal law".into(), &fresh[1], false, (200, 0, 0)),
     ];
     if let [a, b] = sampled {
-        sets.push((format!("paper's, sampled ({ctl})"), a, true, (0, 0, 0)));
+        sets.push(("paper's, sampled".into(), a, true, (0, 0, 0)));
         sets.push(("designed, sampled".into(), b, true, (200, 0, 0)));
     }
-    // the legend where the curves leave room: lower right for the length error (the curves rise at
-    // the left), upper left for the offset (they rise in the middle)
-    let panels: [(&str, Pick, LegendPos); 2] = [
-        (
-            "max |l - L|, m",
-            |s| &s.max_length_error,
-            LegendPos::LowerRight,
-        ),
-        (
-            "end body offset, m",
-            |s| &s.end_body_offset,
-            LegendPos::UpperLeft,
-        ),
+    // the vertical axis runs to 1.3 so that the legend sits above the curves (which end at 1)
+    let panels: [(&str, Pick); 2] = [
+        ("max |l - L|, m", |s| &s.max_length_error),
+        ("end body offset, m", |s| &s.end_body_offset),
     ];
     let figs: Vec<Figure> = panels
         .iter()
-        .map(|(label, get, legend)| {
+        .map(|(label, get)| {
             let mut f = Figure::new(
-                format!("Empirical CDF of {label} (fresh sample)"),
+                format!("Empirical CDF of {label}, fresh sample; sampled: {ctl}"),
                 *label,
                 "fraction of runs",
             )
             .log_x(true)
-            .y_range(0.0, 1.0)
-            .legend(*legend);
+            .y_range(0.0, 1.3)
+            .legend(LegendPos::UpperLeft);
             for (name, st, sampled, col) in &sets {
                 let v = get(st);
                 let pq = tail_percentile(v, q);
