@@ -3,10 +3,14 @@
 //! scenario's sampled controller, with the objective's percentile marked on each curve.
 
 use super::save_grid;
-use crate::app::commands::gains::GainReport;
 use crate::app::plot::{format_number, Dash, Figure, LegendPos, MarkerShape, PlotError, Series};
 use crate::app::studies::gains::{tail_percentile, GainStats};
 use std::path::Path;
+
+/// A curve: its name, statistics, whether under the sampled controller, colour.
+type Curve<'a> = (String, &'a GainStats, bool, (u8, u8, u8));
+/// Which distribution of a [`GainStats`] a panel shows.
+type Pick = fn(&GainStats) -> &Vec<f64>;
 
 /// The empirical CDF of the finite values: (x_(i), i / n), i = 1..n, as a staircase.
 fn ecdf(values: &[f64]) -> Vec<(f64, f64)> {
@@ -25,19 +29,26 @@ fn ecdf(values: &[f64]) -> Vec<(f64, f64)> {
 }
 
 /// Two panels (log x): the empirical CDFs of max |l - L| and of the end body's offset for the paper's
-/// and the designed gains, ideal (dashed) and under the controller `ctl` (solid); the percentile of the
-/// objective marked with a dot on each curve (value in the legend).
-pub fn gain_distributions(r: &GainReport, ctl: &str, path: &Path) -> Result<(), PlotError> {
-    let q = r.options.percentile;
-    let mut sets: Vec<(String, &GainStats, bool, (u8, u8, u8))> = vec![
-        ("paper's, ideal law".into(), &r.fresh[0], false, (0, 0, 0)),
-        ("designed, ideal law".into(), &r.fresh[1], false, (200, 0, 0)),
+/// and the designed gains (`fresh`: ideal law, dashed; `sampled`: under the controller described by
+/// `ctl`, solid; each [paper's, designed]); the percentile `q` marked on each curve (value in the
+/// legend).
+pub fn gain_distributions(
+    fresh: &[GainStats; 2],
+    sampled: &[GainStats],
+    q: f64,
+    ctl: &str,
+    path: &Path,
+) -> Result<(), PlotError> {
+    let mut sets: Vec<Curve<'_>> = vec![
+        ("paper's, ideal law".into(), &fresh[0], false, (0, 0, 0)),
+        ("designed, ideal law".into(), &fresh[1], false, (200, 0, 0)),
     ];
-    if let [a, b] = r.sampled.as_slice() {
-        sets.push((format!("paper's, sampled ({ctl})"), a, true, (0, 0, 0)));
+    if let [a, b] = sampled {
+        sets.push(("paper's, sampled".into(), a, true, (0, 0, 0)));
         sets.push(("designed, sampled".into(), b, true, (200, 0, 0)));
     }
-    let panels: [(&str, fn(&GainStats) -> &Vec<f64>); 2] = [
+    // the vertical axis runs to 1.3 so that the legend sits above the curves (which end at 1)
+    let panels: [(&str, Pick); 2] = [
         ("max |l - L|, m", |s| &s.max_length_error),
         ("end body offset, m", |s| &s.end_body_offset),
     ];
@@ -45,13 +56,13 @@ pub fn gain_distributions(r: &GainReport, ctl: &str, path: &Path) -> Result<(), 
         .iter()
         .map(|(label, get)| {
             let mut f = Figure::new(
-                format!("Empirical CDF of {label} (fresh sample)"),
+                format!("Empirical CDF of {label}, fresh sample; sampled: {ctl}"),
                 *label,
                 "fraction of runs",
             )
             .log_x(true)
-            .y_range(0.0, 1.0)
-            .legend(LegendPos::LowerRight);
+            .y_range(0.0, 1.3)
+            .legend(LegendPos::UpperLeft);
             for (name, st, sampled, col) in &sets {
                 let v = get(st);
                 let pq = tail_percentile(v, q);
