@@ -613,6 +613,48 @@ fn val_environment_refusals_name_the_key() {
 }
 
 #[test]
+fn val_environment_sections_outside_a_chain_scenario_are_errors() {
+    // A nominal or ve_curves scenario with [environment] or [initial_orbit] would ignore the section:
+    // loading it is an error that names the section and the kind it applies to. The same sections in
+    // the chain case are accepted (the control).
+    let sections = [
+        ("environment", "\n[environment]\nJ2 = 1.08262668e-3\n"),
+        (
+            "initial_orbit",
+            "\n[initial_orbit]\nperigee_altitude_km = 900.0\napogee_altitude_km = 1100.0\n",
+        ),
+    ];
+    for (file, kind) in [
+        ("law24_fig2.toml", "nominal"),
+        ("ve_fig3.toml", "ve_curves"),
+    ] {
+        let base = std::fs::read_to_string(common::case_path(file)).unwrap();
+        assert!(base.contains(&format!("kind = \"{kind}\"")), "{file}");
+        for (section, extra) in sections {
+            let text = base.clone() + extra;
+            let msg = match tether_deploy::scenario::Scenario::parse(file, &text) {
+                Ok(_) => panic!("{file} with [{section}] was accepted"),
+                Err(e) => e.to_string(),
+            };
+            for want in [
+                format!("[{section}]"),
+                "kind = \"chain\"".to_string(),
+                format!("kind = \"{kind}\""),
+            ] {
+                assert!(msg.contains(&want), "{file}: {msg:?} does not say {want}");
+            }
+        }
+    }
+    let base = std::fs::read_to_string(common::case_path("chain_law24_fig5a.toml")).unwrap();
+    for (section, extra) in sections {
+        assert!(
+            tether_deploy::scenario::Scenario::parse("c.toml", &(base.clone() + extra)).is_ok(),
+            "the chain case refuses [{section}]"
+        );
+    }
+}
+
+#[test]
 fn val_environment_law24_case_at_280_km() {
     // The paper's law (24) case designed and flown at 280 km (validation/environment/, the table in
     // validation/ENVIRONMENT.md): in every environment the feedback still tracks the program's length

@@ -100,6 +100,31 @@ pub struct InitialOrbitSection {
     pub true_anomaly_deg: f64,
 }
 
+/// Refuse `[environment]` and `[initial_orbit]` in a scenario that is not a chain scenario: the nominal
+/// model flies the circular `[orbit]` in a central field and the v_e curves have no orbit, so either
+/// section would be silently ignored. The message names the section and the kind it applies to.
+pub fn check_kind(file: &super::schema::ScenarioFile) -> Result<(), String> {
+    use super::schema::ScenarioKind;
+    let kind = match file.kind {
+        ScenarioKind::Chain => return Ok(()),
+        ScenarioKind::Nominal => "nominal",
+        ScenarioKind::VeCurves => "ve_curves",
+    };
+    for (section, present) in [
+        ("environment", file.environment.is_some()),
+        ("initial_orbit", file.initial_orbit.is_some()),
+    ] {
+        if present {
+            return Err(format!(
+                "[{section}] applies to kind = \"chain\" only (the chain model's forces and initial \
+                 orbit): this scenario is kind = \"{kind}\", which would ignore it; remove [{section}] or \
+                 use kind = \"chain\" with a [chain] section"
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// J2, dimensionless: up to ten times the Earth's.
 pub const J2_RANGE: Range = Range::closed(0.0, 1e-2);
 /// Factor on the table density: a hundredth to a hundred times the mean.

@@ -106,6 +106,7 @@ impl Scenario {
             path: path.to_string(),
             file,
         };
+        environment::check_kind(&sc.file).map_err(|m| sc.parse_err(m))?;
         sc.check_paper_values()?;
         Ok(sc)
     }
