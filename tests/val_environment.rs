@@ -202,9 +202,9 @@ fn val_environment_j2_secular_node_and_perigee_rates() {
         }
     });
     // closed forms (Vallado, 4th ed., eqs. 9-41 and 9-42), first order in J2, with the initial
-    // osculating elements: the neglected terms are of relative order J2 (R/p)^2 = 7.5e-4 here (the
+    // osculating elements: the neglected terms are of relative order J2 (R/p)^2 = 7.0e-4 here (the
     // mean-minus-osculating elements and the second-order secular terms), with coefficients of a few;
-    // 5 J2 (R/p)^2 = 3.8e-3 is the tolerance. The fit over 30 orbits averages the short-period terms
+    // 5 J2 (R/p)^2 = 3.5e-3 is the tolerance. The fit over 30 orbits averages the short-period terms
     // (amplitude ~J2 / e in the perigee) to well below it.
     let p = a * (1.0 - e * e);
     let eps = J2_EARTH * (R_EQ_EARTH / p).powi(2);
