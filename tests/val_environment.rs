@@ -202,9 +202,9 @@ fn val_environment_j2_secular_node_and_perigee_rates() {
         }
     });
     // closed forms (Vallado, 4th ed., eqs. 9-41 and 9-42), first order in J2, with the initial
-    // osculating elements: the neglected terms are of relative order J2 (R/p)^2 = 7.5e-4 here (the
+    // osculating elements: the neglected terms are of relative order J2 (R/p)^2 = 7.0e-4 here (the
     // mean-minus-osculating elements and the second-order secular terms), with coefficients of a few;
-    // 5 J2 (R/p)^2 = 3.8e-3 is the tolerance. The fit over 30 orbits averages the short-period terms
+    // 5 J2 (R/p)^2 = 3.5e-3 is the tolerance. The fit over 30 orbits averages the short-period terms
     // (amplitude ~J2 / e in the perigee) to well below it.
     let p = a * (1.0 - e * e);
     let eps = J2_EARTH * (R_EQ_EARTH / p).powi(2);
@@ -610,6 +610,48 @@ fn val_environment_refusals_name_the_key() {
     // J2 with Verlet and both forces with the implicit methods are accepted
     assert_eq!(try_case("verlet", j2), "");
     assert_eq!(try_case("esdirk34", drag), "");
+}
+
+#[test]
+fn val_environment_sections_outside_a_chain_scenario_are_errors() {
+    // A nominal or ve_curves scenario with [environment] or [initial_orbit] would ignore the section:
+    // loading it is an error that names the section and the kind it applies to. The same sections in
+    // the chain case are accepted (the control).
+    let sections = [
+        ("environment", "\n[environment]\nJ2 = 1.08262668e-3\n"),
+        (
+            "initial_orbit",
+            "\n[initial_orbit]\nperigee_altitude_km = 900.0\napogee_altitude_km = 1100.0\n",
+        ),
+    ];
+    for (file, kind) in [
+        ("law24_fig2.toml", "nominal"),
+        ("ve_fig3.toml", "ve_curves"),
+    ] {
+        let base = std::fs::read_to_string(common::case_path(file)).unwrap();
+        assert!(base.contains(&format!("kind = \"{kind}\"")), "{file}");
+        for (section, extra) in sections {
+            let text = base.clone() + extra;
+            let msg = match tether_deploy::scenario::Scenario::parse(file, &text) {
+                Ok(_) => panic!("{file} with [{section}] was accepted"),
+                Err(e) => e.to_string(),
+            };
+            for want in [
+                format!("[{section}]"),
+                "kind = \"chain\"".to_string(),
+                format!("kind = \"{kind}\""),
+            ] {
+                assert!(msg.contains(&want), "{file}: {msg:?} does not say {want}");
+            }
+        }
+    }
+    let base = std::fs::read_to_string(common::case_path("chain_law24_fig5a.toml")).unwrap();
+    for (section, extra) in sections {
+        assert!(
+            tether_deploy::scenario::Scenario::parse("c.toml", &(base.clone() + extra)).is_ok(),
+            "the chain case refuses [{section}]"
+        );
+    }
 }
 
 #[test]
