@@ -499,7 +499,11 @@ mod tests {
             theta_min: 0.5,
             theta_max: 4.0 * std::f64::consts::PI,
         };
-        for u in [0.02, 0.1, 1.0, 2.5] {
+        // the range of forces is F_in e^(mu theta_min) = 0.01162 N .. F_in e^(mu theta_max) = 0.4338 N; points
+        // spread over it (the ends excluded)
+        let (f_lo, f_hi) = (c.force(c.theta_min), c.force(c.theta_max));
+        for k in 1..10 {
+            let u = f_lo * (f_hi / f_lo).powf(k as f64 / 10.0);
             let f = c.force(c.angle(u));
             assert!((f / u - 1.0).abs() < 1e-14, "{u}: {f}");
         }
