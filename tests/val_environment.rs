@@ -614,7 +614,7 @@ fn val_environment_refusals_name_the_key() {
 
 #[test]
 fn val_environment_sections_outside_a_chain_scenario_are_errors() {
-    // A nominal or ve_curves scenario with [environment] or [initial_orbit] would ignore the section:
+    // A nominal or ve_curves scenario with [chain], [environment] or [initial_orbit] would ignore the section:
     // loading it is an error that names the section and the kind it applies to. The same sections in
     // the chain case are accepted (the control).
     let sections = [
@@ -624,13 +624,23 @@ fn val_environment_sections_outside_a_chain_scenario_are_errors() {
             "\n[initial_orbit]\nperigee_altitude_km = 900.0\napogee_altitude_km = 1100.0\n",
         ),
     ];
+    // [chain] too, as the chain case writes it (its whole table, so that only the kind is wrong)
+    let chain_case = std::fs::read_to_string(common::case_path("chain_law24_fig5a.toml")).unwrap();
+    let start = chain_case
+        .find("\n[chain]\n")
+        .expect("the chain case has a [chain] table");
+    let end = chain_case[start + 1..]
+        .find("\n[")
+        .map_or(chain_case.len(), |i| start + 1 + i);
+    let chain_table = chain_case[start..end].to_string() + "\n";
+    let all = [sections[0], sections[1], ("chain", chain_table.as_str())];
     for (file, kind) in [
         ("law24_fig2.toml", "nominal"),
         ("ve_fig3.toml", "ve_curves"),
     ] {
         let base = std::fs::read_to_string(common::case_path(file)).unwrap();
         assert!(base.contains(&format!("kind = \"{kind}\"")), "{file}");
-        for (section, extra) in sections {
+        for (section, extra) in all {
             let text = base.clone() + extra;
             let msg = match tether_deploy::scenario::Scenario::parse(file, &text) {
                 Ok(_) => panic!("{file} with [{section}] was accepted"),

@@ -100,9 +100,9 @@ pub struct InitialOrbitSection {
     pub true_anomaly_deg: f64,
 }
 
-/// Refuse `[environment]` and `[initial_orbit]` in a scenario that is not a chain scenario: the nominal
+/// Refuse `[chain]`, `[environment]` and `[initial_orbit]` in a scenario that is not a chain scenario: the nominal
 /// model flies the circular `[orbit]` in a central field and the v_e curves have no orbit, so either
-/// section would be silently ignored. The message names the section and the kind it applies to.
+/// section would be silently ignored (as would `[chain]`). The message names the section and the kind it applies to.
 pub fn check_kind(file: &super::schema::ScenarioFile) -> Result<(), String> {
     use super::schema::ScenarioKind;
     let kind = match file.kind {
@@ -111,12 +111,13 @@ pub fn check_kind(file: &super::schema::ScenarioFile) -> Result<(), String> {
         ScenarioKind::VeCurves => "ve_curves",
     };
     for (section, present) in [
+        ("chain", file.chain.is_some()),
         ("environment", file.environment.is_some()),
         ("initial_orbit", file.initial_orbit.is_some()),
     ] {
         if present {
             return Err(format!(
-                "[{section}] applies to kind = \"chain\" only (the chain model's forces and initial \
+                "[{section}] applies to kind = \"chain\" only (the chain model, its forces and initial \
                  orbit): this scenario is kind = \"{kind}\", which would ignore it; remove [{section}] or \
                  use kind = \"chain\" with a [chain] section"
             ));
