@@ -22,7 +22,7 @@ fn layer(module: &str) -> Option<usize> {
 fn app_rank(room: &str) -> Option<usize> {
     match room {
         "io" | "plot" => Some(0),
-        "nominal" | "chain" | "studies" => Some(1),
+        "nominal" | "chain" | "studies" | "mission" => Some(1),
         "figures" => Some(2),
         "report" => Some(3),
         "commands" => Some(4),

@@ -11,6 +11,7 @@ pub mod chain;
 pub mod commands;
 pub mod figures;
 pub mod io;
+pub mod mission;
 pub mod nominal;
 pub mod plot;
 pub mod report;

@@ -136,11 +136,13 @@ fn tether_angles_and_rates(e: [f64; 3], de: [f64; 3]) -> ((f64, f64), (f64, f64)
     )
 }
 
-/// The swing amplitudes at the last sample of a run, with the orbital rate `omega` (rad/s): the angles of
-/// the tether direction and their rates in the centre of mass's turning orbital axes, from the end
-/// bodies' positions and velocities (the axes turn at |r_cm x v_cm| / |r_cm|^2 about the orbit normal).
-pub fn swing(run: &ChainRun, omega: f64) -> Swing {
-    let s = run.samples.last().expect("a run has samples");
+/// The tether's direction at a sample: the angles (theta, beta) of the direction e from body 2 toward
+/// body 1 in the centre of mass's orbital axes (theta in-plane from the local vertical, positive with
+/// body 2 behind the vertical, as the nominal model's theta; beta out of plane) and their rates
+/// (theta', beta') in those turning axes (rad, rad/s), from the end bodies' positions and velocities
+/// (the axes turn at |r_cm x v_cm| / |r_cm|^2 about the orbit normal). The rates are exact, not
+/// differences of samples.
+pub fn tether_angles(s: &Sample) -> ((f64, f64), (f64, f64)) {
     let d: [f64; 3] = std::array::from_fn(|j| s.body2[j] - s.body1[j]);
     let dv: [f64; 3] = std::array::from_fn(|j| s.body2[j + 3] - s.body1[j + 3]);
     let cross = |a: [f64; 3], b: [f64; 3]| {
@@ -162,7 +164,14 @@ pub fn swing(run: &ChainRun, omega: f64) -> Swing {
     // e = -p / |p|, de/dt = -(q / |p| - p (p.q) / |p|^3)
     let e = p.map(|x| -x / n);
     let de: [f64; 3] = std::array::from_fn(|j| -(q[j] / n - p[j] * pq / (n * n * n)));
-    let ((tb, bb), (rt, rb)) = tether_angles_and_rates(e, de);
+    tether_angles_and_rates(e, de)
+}
+
+/// The swing amplitudes at the last sample of a run, with the orbital rate `omega` (rad/s): the angles
+/// and rates of [`tether_angles`] turned into amplitudes.
+pub fn swing(run: &ChainRun, omega: f64) -> Swing {
+    let s = run.samples.last().expect("a run has samples");
+    let ((tb, bb), (rt, rb)) = tether_angles(s);
     Swing {
         in_plane_rad: (tb * tb + (rt / (3f64.sqrt() * omega)).powi(2)).sqrt(),
         out_of_plane_rad: (bb * bb + (rb / (2.0 * omega)).powi(2)).sqrt(),

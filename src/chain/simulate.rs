@@ -550,13 +550,13 @@ pub(super) fn simulate_inner(
     mut ctl: Option<&mut SampledLoop<'_>>,
     sep: &Separation,
     l_end: f64,
-    mut progress: impl FnMut(f64),
+    progress: impl FnMut(f64),
 ) -> Result<ChainRun, ChainError> {
     spec.validate(l_end)?;
     crate::params::positive("separation.v0", sep.v0)?;
     crate::params::positive("separation.l0", sep.l0)?;
-    let (mut chain, mut y) = initial_state(spec, sep);
-    let mut t = start_time(sep);
+    let (chain, y) = initial_state(spec, sep);
+    let t = start_time(sep);
     if t.partial_cmp(&spec.t_end) != Some(std::cmp::Ordering::Less) {
         return Err(ParamError::new(
             "t_end",
@@ -574,12 +574,11 @@ pub(super) fn simulate_inner(
     // start braking, or at the brake's minimum if the law asks for less (the events only see crossings)
     let held0 = ctl.as_ref().map(|c| c.held());
     let law0: &dyn Brake = held0.as_ref().map_or(feedback, |h| h as &dyn Brake);
-    let mut mode = if law0.force(t, y[idx_l(2)], y[idx_l(2) + 1]) < floor.at(y[idx_l(2) + 1]) {
+    let mode = if law0.force(t, y[idx_l(2)], y[idx_l(2) + 1]) < floor.at(y[idx_l(2) + 1]) {
         MechanismMode::Free
     } else {
         MechanismMode::Release
     };
-    let mut w_insert = 0.0;
     let mut run = ChainRun {
         samples: Vec::new(),
         insertions: Vec::new(),
@@ -587,14 +586,106 @@ pub(super) fn simulate_inner(
         steps: 0,
         step_extremes: (0.0, 0.0),
     };
-    let mut extremes = (0.0f64, 0.0f64);
+    let mut state = ChainState {
+        chain,
+        y,
+        t,
+        mode,
+        w_insert: 0.0,
+    };
+    let leg = Leg {
+        t_end: spec.t_end,
+        stop: None,
+    };
+    fly_leg(spec, feedback, ctl, &mut state, &leg, &mut run, progress)?;
+    Ok(run)
+}
+
+/// The state of a chain simulation between two legs ([`fly_leg`]): the chain, its state vector (as
+/// [`initial_state`] lays it out), the time, the mechanism's mode and the energy added at insertions so
+/// far (J).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainState {
+    /// The chain's points and fixed rest lengths.
+    pub chain: Chain,
+    /// The state vector.
+    pub y: Vec<f64>,
+    /// Time, s.
+    pub t: f64,
+    /// Mode of the mechanism.
+    pub mode: MechanismMode,
+    /// Sum of the energy changes at insertions so far, J.
+    pub w_insert: f64,
+}
+
+/// A root function that ends a leg where it changes sign: of the model in force, the time (s) and the
+/// state vector.
+pub type LegStop<'a> = &'a dyn Fn(&ChainModel<'_>, f64, &[f64]) -> f64;
+
+/// How far one leg of a simulation goes: to `t_end` (s), or to the first sign change of `stop`.
+pub struct Leg<'a> {
+    /// Latest end, s.
+    pub t_end: f64,
+    /// The leg's end event, if any.
+    pub stop: Option<LegStop<'a>>,
+}
+
+/// The mode of the mechanism for the brake force `f` (N) at rate `v` (m/s) and tension `tension` of the
+/// first link (N), coming from mode `mode`: a held mechanism stays held unless the tension exceeds the
+/// brake's force (module documentation); otherwise it brakes with `f`, or at the floor if `f` is below
+/// it.
+pub fn mode_for(mode: MechanismMode, f: f64, floor: &Floor, v: f64, tension: f64) -> MechanismMode {
+    match mode {
+        MechanismMode::Locked => {
+            if f.max(floor.at(0.0)) < tension {
+                if f < floor.at(0.0) {
+                    MechanismMode::Free
+                } else {
+                    MechanismMode::Release
+                }
+            } else {
+                MechanismMode::Locked
+            }
+        }
+        _ if f < floor.at(v) => MechanismMode::Free,
+        _ => MechanismMode::Release,
+    }
+}
+
+/// Fly one leg: from `state`, braked by `feedback` (or by the sampled controller `ctl`), to `leg.t_end`
+/// or to the leg's end event, appending to `run` (samples, insertions, switches, steps; the largest
+/// errors against the brake's nominal program into `run.step_extremes`). On return `state` is the state
+/// at the leg's end, and the result tells whether the end event (`true`) or the end time ended it.
+/// The first leg of a run pushes the first sample; every leg ends with a sample at its end.
+pub fn fly_leg(
+    spec: &ChainSpec,
+    feedback: &dyn Brake,
+    mut ctl: Option<&mut SampledLoop<'_>>,
+    state: &mut ChainState,
+    leg: &Leg<'_>,
+    run: &mut ChainRun,
+    mut progress: impl FnMut(f64),
+) -> Result<bool, ChainError> {
+    let t_end = leg.t_end;
+    let floor = ctl
+        .as_ref()
+        .map_or(Floor::constant(spec.f_min), |c| c.floor());
+    let ChainState {
+        chain,
+        y,
+        t,
+        mode,
+        w_insert,
+    } = state;
+    let (mut chain, mut y, mut t, mut mode, mut w_insert) =
+        (chain.clone(), std::mem::take(y), *t, *mode, *w_insert);
+    let mut extremes = run.step_extremes;
     let mut track = |tt: f64, l: f64, v: f64, ex: &mut (f64, f64)| {
         if let Some((ln, vn)) = feedback.nominal(tt) {
             ex.0 = ex.0.max((l - ln).abs());
             ex.1 = ex.1.max((v - vn).abs());
         }
     };
-
     let free_constant = ConstantBrake(spec.f_min);
     let free_floor = FloorBrake(floor);
     let free: &dyn Brake = if ctl.is_some() {
@@ -608,21 +699,20 @@ pub(super) fn simulate_inner(
     let extra_out: Vec<f64> = breakpoints
         .iter()
         .copied()
-        .filter(|b| *b > t && *b < spec.t_end)
+        .filter(|b| *b > t && *b < t_end)
         .collect();
     let e_scale = 1e9;
     // the Rosenbrock method's step size, kept from one integration to the next
     let mut h_rosenbrock = 0.0;
-    while t < spec.t_end {
+    let mut stopped = false;
+    while t < t_end {
         let n = chain.n();
         let il = idx_l(n);
         // the law in force over this interval: the continuous one, or the controller's held force until
         // its next instant (the end of this interval)
         let held = ctl.as_ref().map(|c| c.held());
         let law: &dyn Brake = held.as_ref().map_or(feedback, |h| h as &dyn Brake);
-        let t_stop = ctl
-            .as_ref()
-            .map_or(spec.t_end, |c| c.next_instant().min(spec.t_end));
+        let t_stop = ctl.as_ref().map_or(t_end, |c| c.next_instant().min(t_end));
         // a held force constant over the interval against a constant floor cannot cross it: no root
         // function that would be zero throughout
         let fixed_gap = floor.k == 0.0
@@ -647,8 +737,12 @@ pub(super) fn simulate_inner(
         let can_insert = n < spec.n_final;
         let fixed_sum: f64 = chain.fixed_rest.iter().sum();
         let threshold = spec.segment + spec.first_min;
-        // roots: 0 insertion; 1 and 2 the mode's exits
+        // roots: 0 insertion; 1 and 2 the mode's exits; 3 the leg's end event, if any
+        let n_roots = if leg.stop.is_some() { 4 } else { 3 };
         let roots = |tt: f64, yy: &[f64], g: &mut [f64]| {
+            if let Some(stop) = leg.stop {
+                g[3] = stop(&model, tt, yy);
+            }
             g[0] = if can_insert {
                 yy[il] - fixed_sum - threshold
             } else {
@@ -740,7 +834,10 @@ pub(super) fn simulate_inner(
             // Jacobian's known pattern (block tridiagonal: no probing at each rebuild)
             ChainMethod::Implicit(method, linear) => integrate_implicit_turning(
                 &model,
-                Events { roots, count: 3 },
+                Events {
+                    roots,
+                    count: n_roots,
+                },
                 &y,
                 (t, t_stop),
                 &Settings { linear, ..settings },
@@ -749,7 +846,10 @@ pub(super) fn simulate_inner(
             ),
             ChainMethod::Explicit => integrate(
                 |tt, yy, dy| model.rhs(tt, yy, dy),
-                Events { roots, count: 3 },
+                Events {
+                    roots,
+                    count: n_roots,
+                },
                 &y,
                 (t, t_stop),
                 &settings,
@@ -757,7 +857,10 @@ pub(super) fn simulate_inner(
             ),
             ChainMethod::Verlet { fraction } => integrate_verlet(
                 &model,
-                Events { roots, count: 3 },
+                Events {
+                    roots,
+                    count: n_roots,
+                },
                 &y,
                 (t, t_stop),
                 &VerletSettings {
@@ -770,7 +873,10 @@ pub(super) fn simulate_inner(
             ),
             ChainMethod::Rosenbrock { method, rtol } => integrate_rosenbrock(
                 &model,
-                Events { roots, count: 3 },
+                Events {
+                    roots,
+                    count: n_roots,
+                },
                 &y,
                 (t, t_stop),
                 &RosenbrockSettings {
@@ -798,6 +904,18 @@ pub(super) fn simulate_inner(
         t = out.t;
         y = out.y;
         match out.reason {
+            StopReason::Root { index: 3 } => {
+                // the leg's end event: a sample there, and the leg ends
+                if run.samples.last().is_none_or(|s| s.t < t) {
+                    let mut last = sample(&model, t, &y, w_insert, mode);
+                    if spec.points_every > 0 {
+                        last.points = all_points(&model, t, &y);
+                    }
+                    run.samples.push(last);
+                }
+                stopped = true;
+                break;
+            }
             StopReason::Root { index: 0 } => {
                 let e_before = model.energy(t, &y);
                 let (c2, y2, rec) = insert(
@@ -836,7 +954,7 @@ pub(super) fn simulate_inner(
                 run.switches.push((t, mode, new));
                 mode = new;
             }
-            _ if t < spec.t_end && ctl.is_some() => {}
+            _ if t < t_end && ctl.is_some() => {}
             _ => {
                 // the end: a sample at the final time, unless the grid already has one there
                 let model = ChainModel {
@@ -859,7 +977,7 @@ pub(super) fn simulate_inner(
         // true state, then the mode is decided again for the new held force (a jump of the force is no
         // crossing the events could see)
         if let Some(c) = ctl.as_deref_mut() {
-            if t < spec.t_end && t + INSTANT_EPS >= c.next_instant() {
+            if t < t_end && t + INSTANT_EPS >= c.next_instant() {
                 let il = idx_l(chain.n());
                 c.advance(t, y[il], y[il + 1]);
                 let (l, v) = (y[il], y[il + 1]);
@@ -870,21 +988,7 @@ pub(super) fn simulate_inner(
                     mechanism: Mechanism::Locked,
                     reference: spec.reference(),
                 };
-                let new = match mode {
-                    MechanismMode::Locked => {
-                        if f.max(floor.at(0.0)) < model.tension(&y, 0) {
-                            if f < floor.at(0.0) {
-                                MechanismMode::Free
-                            } else {
-                                MechanismMode::Release
-                            }
-                        } else {
-                            MechanismMode::Locked
-                        }
-                    }
-                    _ if f < floor.at(v) => MechanismMode::Free,
-                    _ => MechanismMode::Release,
-                };
+                let new = mode_for(mode, f, &floor, v, model.tension(&y, 0));
                 if new != mode {
                     run.switches.push((t, mode, new));
                     mode = new;
@@ -893,5 +997,12 @@ pub(super) fn simulate_inner(
         }
     }
     run.step_extremes = extremes;
-    Ok(run)
+    *state = ChainState {
+        chain,
+        y,
+        t,
+        mode,
+        w_insert,
+    };
+    Ok(stopped)
 }

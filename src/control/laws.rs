@@ -28,6 +28,10 @@ pub trait TensionLaw: Send + Sync {
     fn switches(&self, mode: usize, t: f64, y: &[f64], g: &mut [f64]);
     /// The mode entered when switching function `k` changes sign in `mode` at (t, y).
     fn next_mode(&self, mode: usize, k: usize, t: f64, y: &[f64]) -> usize;
+    /// The law's parameters as (name with unit, value in SI), for reports; none by default.
+    fn parameters(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
 }
 
 /// Law (24): F_n = v_e Omega^2 [a (L - L_end) + b V / Omega + 3 L_end], with the limits (26):
@@ -118,6 +122,9 @@ impl Law24 {
 }
 
 impl TensionLaw for Law24 {
+    fn parameters(&self) -> Vec<(&'static str, f64)> {
+        vec![("a", self.a), ("b", self.b), ("L_end_m", self.l_end)]
+    }
     fn name(&self) -> String {
         format!("law (24), a = {}, b = {}", self.a, self.b)
     }
@@ -186,6 +193,13 @@ impl Relay27 {
 }
 
 impl TensionLaw for Relay27 {
+    fn parameters(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("F_min_N", self.f_min),
+            ("F_max_N", self.f_max),
+            ("t_n_s", self.t_n),
+        ]
+    }
     fn name(&self) -> String {
         format!(
             "relay law (27), F_min = {} N, F_max = {} N, t_n = {} s",

@@ -45,6 +45,8 @@ pub struct RelayEnd {
     pub l_end: f64,
     /// Rate there, m/s (0 when the program stopped).
     pub v_end: f64,
+    /// In-plane angle theta there, rad.
+    pub theta_end: f64,
     /// Did V return to zero before t_max?
     pub stopped: bool,
     /// Did V return to zero before the switch (a stall in the F_min phase)?
@@ -93,17 +95,35 @@ impl RelayProblem {
         t_max: f64,
         rtol: f64,
     ) -> Result<Self, ParamError> {
-        crate::params::positive("F_min", f_min)?;
-        crate::params::positive("L_end", l_end)?;
-        model.sys.check_length("L_end", l_end)?;
         crate::params::positive("V0", initial.l_dot)?;
         crate::params::positive("L0", initial.l)?;
         let t0 = initial.l / initial.l_dot;
+        Self::from_state(model, initial, t0, f_min, l_end, t_max, rtol)
+    }
+
+    /// As [`Self::new`], from any state `initial` at any time `t0` (s): the start of a later phase of a
+    /// mission (`crate::chain::mission`), e.g. from a hold with L' = 0. The rate must be >= 0 and the
+    /// length > 0.
+    pub fn from_state(
+        model: NominalModel,
+        initial: NominalState,
+        t0: f64,
+        f_min: f64,
+        l_end: f64,
+        t_max: f64,
+        rtol: f64,
+    ) -> Result<Self, ParamError> {
+        crate::params::positive("F_min", f_min)?;
+        crate::params::positive("L_end", l_end)?;
+        model.sys.check_length("L_end", l_end)?;
+        crate::params::non_negative("V0", initial.l_dot)?;
+        crate::params::positive("L0", initial.l)?;
+        crate::params::finite("t0", t0)?;
         if !(t_max.is_finite() && t_max > t0) {
             return Err(ParamError::new(
                 "t_max",
                 t_max,
-                "must be finite and after t0 = L0/V0",
+                "must be finite and after the start t0",
             ));
         }
         if !(1e-14..=1e-3).contains(&rtol) {
@@ -141,6 +161,7 @@ impl RelayProblem {
                     t_end: t,
                     l_end: y[0],
                     v_end: y[1],
+                    theta_end: y[2],
                     stopped: false,
                     stalled: false,
                 })
@@ -154,6 +175,7 @@ impl RelayProblem {
             t_end: e.t,
             l_end: e.l(),
             v_end: e.v(),
+            theta_end: e.y[2],
             stopped: p.end == ProgramEnd::Stopped,
             stalled: p.end == ProgramEnd::Stopped && e.t < t_n,
         })
@@ -222,6 +244,92 @@ impl RelayProblem {
             end,
             evaluations: evals,
         })
+    }
+
+    /// Given F_max, find F_min in [`f_lo`, `f_hi`] (N) and t_n ([`Self::solve_t_n`] for each F_min) so that
+    /// the program stops (L' = 0) at L_end with the in-plane angle `theta_end` (rad): a swing deployment
+    /// that ends leading (theta < 0) or trailing the vertical by a chosen angle. The angle at the stop
+    /// grows with F_min (a slower deployment is deflected less by the Coriolis force); the root is
+    /// bracketed by the two ends and found by the Illinois method to 1e-6 rad. Returns the problem with
+    /// the F_min found (its `f_min`) and the solution.
+    pub fn solve_f_min_for_angle(
+        &self,
+        f_max: f64,
+        theta_end: f64,
+        f_lo: f64,
+        f_hi: f64,
+    ) -> Result<(RelayProblem, RelaySolution), RelayError> {
+        crate::params::positive("F_min lower end", f_lo)?;
+        if !(f_hi > f_lo && f_hi < f_max) {
+            return Err(ParamError::new(
+                "F_min upper end",
+                f_hi,
+                format!("must be in (F_min lower end = {f_lo} N, F_max = {f_max} N)").as_str(),
+            )
+            .into());
+        }
+        crate::params::finite("theta_end", theta_end)?;
+        let mut evals = 0;
+        let mut last: Option<(RelayProblem, RelaySolution)> = None;
+        let mut f = |f_min: f64| -> Result<(f64, RelayEnd), RelayError> {
+            let p = RelayProblem {
+                f_min,
+                ..self.clone()
+            };
+            let sol = p.solve_t_n(f_max)?;
+            evals += sol.evaluations;
+            let g = sol.end.theta_end - theta_end;
+            let e = sol.end;
+            last = Some((p, sol));
+            Ok((g, e))
+        };
+        let (g_lo, e_lo) = f(f_lo)?;
+        let (g_hi, e_hi) = f(f_hi)?;
+        if g_lo.signum() == g_hi.signum() {
+            return Err(RelayError::NoSolution {
+                given: format!(
+                    "F_max = {f_max} N and an end angle of {:.3} deg",
+                    theta_end.to_degrees()
+                ),
+                l_end: self.l_end,
+                why: format!(
+                    "the end angle is {:.3} deg at F_min = {f_lo} N and {:.3} deg at F_min = {f_hi} N: the \
+                     target is not between them",
+                    e_lo.theta_end.to_degrees(),
+                    e_hi.theta_end.to_degrees()
+                ),
+                nearest: if g_lo.abs() < g_hi.abs() { e_lo } else { e_hi },
+            });
+        }
+        let mut it = crate::numerics::Illinois::new(crate::numerics::Bracket {
+            a: f_lo,
+            ga: g_lo,
+            b: f_hi,
+            gb: g_hi,
+        });
+        for _ in 0..100 {
+            let x = it.next_point();
+            let (gx, _) = f(x)?;
+            if gx.abs() <= 1e-6 {
+                break;
+            }
+            it.update(x, gx);
+        }
+        let (p, mut sol) = last.expect("evaluated");
+        if (sol.end.theta_end - theta_end).abs() > 1e-6 {
+            return Err(RelayError::NoSolution {
+                given: format!(
+                    "F_max = {f_max} N and an end angle of {:.3} deg",
+                    theta_end.to_degrees()
+                ),
+                l_end: self.l_end,
+                why: "the end angle jumps across the target (no continuous F_min reaches it)"
+                    .into(),
+                nearest: sol.end,
+            });
+        }
+        sol.evaluations = evals;
+        Ok((p, sol))
     }
 
     /// Given t_n, find F_max. L_stop decreases with F_max: bracketed in (F_min, 1000 F_min].

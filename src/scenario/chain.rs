@@ -101,9 +101,15 @@ pub fn check_verlet_fraction(key: &str, f: f64) -> Result<f64, ParamError> {
 impl Scenario {
     /// Validate a chain scenario (kind = "chain") and convert it to SI.
     pub fn chain(&self) -> Result<ChainScenario, ScenarioError> {
+        self.chain_to(None)
+    }
+
+    /// [`Self::chain`], with the chain discretised for the length `l_chain` (m) instead of the law's
+    /// L_end when given: a mission's longest length ([`super::mission`]).
+    pub(crate) fn chain_to(&self, l_chain: Option<f64>) -> Result<ChainScenario, ScenarioError> {
         let ve = value_err(&self.path);
         let nominal = self.nominal()?;
-        let l_end = nominal.deployment.l_end;
+        let l_end = l_chain.unwrap_or(nominal.deployment.l_end);
         let l_end_km = l_end * 1e-3;
         let c = self
             .file

@@ -162,9 +162,18 @@ pub fn check_kind(file: &super::schema::ScenarioFile) -> Result<(), String> {
     use super::schema::ScenarioKind;
     let kind = match file.kind {
         ScenarioKind::Chain => return Ok(()),
+        ScenarioKind::Mission => "mission",
         ScenarioKind::Nominal => "nominal",
         ScenarioKind::VeCurves => "ve_curves",
     };
+    if file.controller.is_some() && kind == "mission" {
+        return Err(
+            "[controller] is not available in a mission (kind = \"mission\"): its phases fly the \
+             continuous law (23) (the sampled controller is not carried through phases yet); remove \
+             [controller], or fly one phase as kind = \"chain\" with it"
+                .to_string(),
+        );
+    }
     if file.controller.is_some() {
         return Err(format!(
             "[controller] is only for chain scenarios (kind = \"chain\"): this one is kind = \"{kind}\", \

@@ -106,7 +106,7 @@ pub struct InitialOrbitSection {
 pub fn check_kind(file: &super::schema::ScenarioFile) -> Result<(), String> {
     use super::schema::ScenarioKind;
     let kind = match file.kind {
-        ScenarioKind::Chain => return Ok(()),
+        ScenarioKind::Chain | ScenarioKind::Mission => return Ok(()),
         ScenarioKind::Nominal => "nominal",
         ScenarioKind::VeCurves => "ve_curves",
     };

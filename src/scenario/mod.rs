@@ -23,6 +23,7 @@ pub mod controller;
 pub mod environment;
 pub mod hints;
 pub mod limits;
+pub mod mission;
 pub mod nominal;
 pub mod plan;
 pub mod quantity;
@@ -109,6 +110,7 @@ impl Scenario {
         environment::check_kind(&sc.file).map_err(|m| sc.parse_err(m))?;
         sc.check_paper_values()?;
         controller::check_kind(&sc.file).map_err(|m| sc.parse_err(m))?;
+        mission::check_kind(&sc.file).map_err(|m| sc.parse_err(m))?;
         Ok(sc)
     }
 
@@ -121,7 +123,7 @@ impl Scenario {
 
     fn check_paper_values(&self) -> Result<(), ScenarioError> {
         let kind = match self.file.kind {
-            ScenarioKind::Chain => QuantityKind::Chain,
+            ScenarioKind::Chain | ScenarioKind::Mission => QuantityKind::Chain,
             _ => QuantityKind::Nominal,
         };
         for (i, pv) in self.file.paper.iter().enumerate() {

@@ -289,6 +289,9 @@ pub enum ScenarioKind {
     VeCurves,
     /// The distributed (chain) model driven by the nominal program of the same file.
     Chain,
+    /// A multi-phase mission of the chain (`[[phase]]` after the file's own program) and a release
+    /// (`[release]`), [`super::mission`].
+    Mission,
 }
 
 fn default_first_min() -> f64 {
@@ -431,6 +434,16 @@ pub struct ScenarioFile {
     /// `[initial_orbit]` (chain scenarios): an elliptic, inclined initial orbit (absent: `[orbit]`).
     #[serde(default)]
     pub initial_orbit: Option<super::environment::InitialOrbitSection>,
+    /// `[[phase]]` (mission scenarios): the phases after the file's own program.
+    #[serde(default)]
+    pub phase: Vec<super::mission::PhaseSection>,
+    /// `[release]` (mission scenarios): the release of a body at the end of the last phase.
+    #[serde(default)]
+    pub release: Option<super::mission::ReleaseSection>,
+    /// `[[fact]]` (mission scenarios): flight facts to compare with (not claims the model must
+    /// reproduce).
+    #[serde(default)]
+    pub fact: Vec<super::mission::FactSection>,
     /// The paper's values.
     #[serde(default)]
     pub paper: Vec<PaperValue>,

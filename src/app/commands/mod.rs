@@ -5,6 +5,7 @@
 pub mod campaign;
 pub mod controller;
 pub mod gains;
+pub mod mission;
 pub mod studies;
 pub mod tune;
 
@@ -99,6 +100,9 @@ pub fn run(path: &Path, out: Option<PathBuf>) -> Result<String, AnyError> {
                 errs.max_cm_altitude_deviation_m,
                 errs.energy_balance_residual_j
             );
+        }
+        ScenarioKind::Mission => {
+            text.push_str(&mission::run_command(&sc, &dir, &mut files)?);
         }
         ScenarioKind::VeCurves => {
             let curves = ve_curves(&sc)?;

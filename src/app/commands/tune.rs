@@ -146,6 +146,7 @@ pub fn run_tune_command(
                 ScenarioKind::Nominal => "nominal",
                 ScenarioKind::VeCurves => "ve_curves",
                 ScenarioKind::Chain => "chain",
+                ScenarioKind::Mission => "mission",
             },
             "tuning needs a scenario with kind = \"nominal\"",
         )));

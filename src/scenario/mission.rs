@@ -1,0 +1,577 @@
+//! A mission scenario (`kind = "mission"`): a chain scenario (its `[law]` and `[stop]` are the first
+//! phase, flown from the separation) followed by `[[phase]]` entries and a `[release]`, converted to a
+//! [`Mission`] of the core and a [`ReleaseSpec`] in SI.
+//!
+//! A phase is written as
+//! ```toml
+//! [[phase]]
+//! name = "stage 2"
+//! law = "relay27"        # "law24", "relay27", "hold", "constant_tension"
+//! F_min_N = 0.02         # the law's keys (below)
+//! F_max_N = 0.3
+//! L_end_km = 30.0
+//! t_max_s = 20000.0      # the end event must come before
+//! # end: the program's end (+ end_extra_s) by default for the two program laws, or one of
+//! # duration_s, end_length_km, end_rate_m_per_s, end_angle_deg
+//! ```
+//! Keys of each law: `law24`: `a`, `b`, `L_end_km`, optional `F_min_N`, `F_max_N`, `delta_l_m`
+//! (default 1 % of L_end), `delta_V_m_per_s` (default 0.01); `relay27`: `F_min_N`, `F_max_N`,
+//! `L_end_km` (t_n is solved by the relay boundary-value problem); `hold`: `holding_force_N` (the
+//! brake's force, above the tension to hold); `constant_tension`: `F_N`. A key of another law is an
+//! error naming it.
+
+use super::limits::*;
+use super::schema::{ScenarioFile, ScenarioKind};
+use super::{value_err, ChainScenario, Scenario, ScenarioError};
+use crate::chain::mission::{Mission, Phase, PhaseEnd, PhaseLaw};
+use crate::params::ParamError;
+use serde::Deserialize;
+
+/// The tension law of a phase, as named in `[[phase]] law`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PhaseLawName {
+    /// Law (24), designed from the phase's start.
+    Law24,
+    /// The relay (27) with t_n from the boundary-value problem.
+    Relay27,
+    /// The brake locked: a constant brake force above the tension.
+    Hold,
+    /// A constant brake force.
+    ConstantTension,
+}
+
+/// `[[phase]]`: one phase after the file's own program.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct PhaseSection {
+    /// Name for reports.
+    pub name: String,
+    /// The tension law.
+    pub law: PhaseLawName,
+    /// Law (24): a.
+    pub a: Option<f64>,
+    /// Law (24): b.
+    pub b: Option<f64>,
+    /// Law (24), relay (27): target length, km.
+    pub L_end_km: Option<f64>,
+    /// Law (24): lower limit of the nominal tension; relay (27): tension before the switch, N.
+    pub F_min_N: Option<f64>,
+    /// Law (24): upper limit; relay (27): tension after the switch, N.
+    pub F_max_N: Option<f64>,
+    /// Relay (27): the in-plane angle at the program's stop, deg (negative: body 2 ahead of the local
+    /// vertical); F_min is then solved in `F_min_range_N` instead of given.
+    pub design_end_angle_deg: Option<f64>,
+    /// Relay (27) with `design_end_angle_deg`: the range searched for F_min, N.
+    pub F_min_range_N: Option<[f64; 2]>,
+    /// Law (24): length tolerance of the program's end, m (default 1 % of L_end).
+    pub delta_l_m: Option<f64>,
+    /// Law (24): rate tolerance of the program's end, m/s (default 0.01).
+    pub delta_V_m_per_s: Option<f64>,
+    /// Hold: the brake's holding force, N.
+    pub holding_force_N: Option<f64>,
+    /// Constant tension: the brake force, N.
+    pub F_N: Option<f64>,
+    /// End: time after the designed program's end, s (program laws; default 0).
+    pub end_extra_s: Option<f64>,
+    /// End: a duration, s.
+    pub duration_s: Option<f64>,
+    /// End: the released length reaches this, km.
+    pub end_length_km: Option<f64>,
+    /// End: the release rate crosses this, m/s.
+    pub end_rate_m_per_s: Option<f64>,
+    /// End: the in-plane angle theta of the tether crosses this, deg (positive: body 2 behind the local
+    /// vertical; negative: ahead of it).
+    pub end_angle_deg: Option<f64>,
+    /// Longest duration of the phase, s.
+    pub t_max_s: f64,
+}
+
+fn default_interface_km() -> f64 {
+    120.0
+}
+fn default_release_rtol() -> f64 {
+    1e-10
+}
+
+/// `[release]`: at the end of the last phase a part of body 2 (a capsule) is cut free and propagated
+/// on its own, with the file's J2 and air density, to an interface altitude (or its first perigee).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct ReleaseSection {
+    /// Mass of the released body, kg (at most `system.m2_kg`).
+    pub mass_kg: f64,
+    /// Its C_d A, m^2.
+    pub CdA_m2: f64,
+    /// Interface altitude above the WGS-84 ellipsoid, km (default 120).
+    #[serde(default = "default_interface_km")]
+    pub interface_altitude_km: f64,
+    /// Longest propagation, s.
+    pub t_max_s: f64,
+    /// Relative tolerance of the propagation (default 1e-10).
+    #[serde(default = "default_release_rtol")]
+    pub rtol: f64,
+    /// The epoch of t = 0 as UTC "YYYY-MM-DDTHH:MM:SS" (for the Greenwich angle and so the longitude;
+    /// UT1 - UTC neglected, < 0.9 s).
+    pub epoch_utc: String,
+    /// The sweep of the release angle for the sensitivity of the perigee: the last phase flown again to
+    /// the last of these angles, deg, and the capsule released at each.
+    #[serde(default)]
+    pub sweep_angles_deg: Vec<f64>,
+}
+
+/// `[[fact]]`: a flight fact to compare with (not a claim the model must reproduce).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FactSection {
+    /// What it is, with its unit.
+    pub name: String,
+    /// The value.
+    pub value: f64,
+    /// Its unit, as the quantity's.
+    pub unit: String,
+    /// Which of our values it is compared with (`MissionQuantity` names in the application layer).
+    pub ours: String,
+    /// Where the fact comes from.
+    pub source: String,
+}
+
+/// The release, validated, SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReleaseSpec {
+    /// Mass of the released body, kg.
+    pub mass: f64,
+    /// Its C_d A, m^2.
+    pub cda: f64,
+    /// Interface altitude, m.
+    pub interface_altitude: f64,
+    /// Longest propagation, s.
+    pub t_max: f64,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// The epoch of t = 0 (UTC, taken as UT1): year, month, day, hour, minute, second.
+    pub epoch: (i32, u32, u32, u32, u32, f64),
+    /// Inclination, node and argument of latitude at t = 0 of the initial orbit, rad.
+    pub inclination: f64,
+    /// Right ascension of the ascending node, rad.
+    pub node: f64,
+    /// Argument of latitude at t = 0 (argument of perigee + true anomaly), rad.
+    pub u0: f64,
+    /// The sweep of the release angle, rad (empty: none).
+    pub sweep: Vec<f64>,
+}
+
+/// A validated mission scenario.
+#[derive(Clone)]
+pub struct MissionScenario {
+    /// The chain scenario of the first phase (discretised for the whole mission's longest length).
+    pub chain: ChainScenario,
+    /// The mission of the core.
+    pub mission: Mission,
+    /// The release, if any.
+    pub release: Option<ReleaseSpec>,
+    /// The flight facts.
+    pub facts: Vec<FactSection>,
+}
+
+/// Refuse `[[phase]]`, `[release]` and `[[fact]]` outside kind = "mission" (they would be ignored).
+pub fn check_kind(file: &ScenarioFile) -> Result<(), String> {
+    if file.kind == ScenarioKind::Mission {
+        return Ok(());
+    }
+    for (section, present) in [
+        ("[[phase]]", !file.phase.is_empty()),
+        ("[release]", file.release.is_some()),
+        ("[[fact]]", !file.fact.is_empty()),
+    ] {
+        if present {
+            return Err(format!(
+                "{section} applies to kind = \"mission\" only: this scenario is kind = \"{:?}\", which \
+                 would ignore it",
+                file.kind
+            )
+            .replace("\"Chain\"", "\"chain\"")
+            .replace("\"Nominal\"", "\"nominal\"")
+            .replace("\"VeCurves\"", "\"ve_curves\""));
+        }
+    }
+    Ok(())
+}
+
+/// Parse "YYYY-MM-DDTHH:MM:SS" (an optional trailing "Z") into its six fields.
+fn parse_utc(s: &str) -> Option<(i32, u32, u32, u32, u32, f64)> {
+    let s = s.strip_suffix('Z').unwrap_or(s);
+    let (date, time) = s.split_once('T')?;
+    let d: Vec<&str> = date.split('-').collect();
+    let t: Vec<&str> = time.split(':').collect();
+    if d.len() != 3 || t.len() != 3 {
+        return None;
+    }
+    let (y, mo, da) = (d[0].parse().ok()?, d[1].parse().ok()?, d[2].parse().ok()?);
+    let (h, mi, se): (u32, u32, f64) = (t[0].parse().ok()?, t[1].parse().ok()?, t[2].parse().ok()?);
+    let ok = (1900..=2100).contains(&y)
+        && (1..=12).contains(&mo)
+        && (1..=31).contains(&da)
+        && h < 24
+        && mi < 60
+        && (0.0..61.0).contains(&se);
+    ok.then_some((y, mo, da, h, mi, se))
+}
+
+impl Scenario {
+    /// Validate a mission scenario (kind = "mission") and convert it to SI.
+    pub fn mission(&self) -> Result<MissionScenario, ScenarioError> {
+        let ve = value_err(&self.path);
+        if self.file.kind != ScenarioKind::Mission {
+            return Err(self.parse_err(format!(
+                "kind = \"{:?}\": a mission needs kind = \"mission\"",
+                self.file.kind
+            )));
+        }
+        if self.file.phase.is_empty() {
+            return Err(self.parse_err(
+                "a mission needs at least one [[phase]] after its [law] (the first phase)"
+                    .to_string(),
+            ));
+        }
+        let law_l_end = self.nominal()?.deployment.l_end;
+        let mut phases = Vec::new();
+        let mut l_max = law_l_end;
+        for (i, p) in self.file.phase.iter().enumerate() {
+            let key = |k: &str| format!("phase[{i}].{k}");
+            let phase = self.phase(i, p).map_err(&ve)?;
+            match &phase.law {
+                PhaseLaw::Law24 { l_end, .. } | PhaseLaw::Relay27 { l_end, .. } => {
+                    l_max = l_max.max(*l_end)
+                }
+                PhaseLaw::Constant { .. } => {}
+            }
+            if let PhaseEnd::Length(l) = phase.end {
+                l_max = l_max.max(l);
+            }
+            let _ = key;
+            phases.push(phase);
+        }
+        let chain = self.chain_to(Some(l_max))?;
+        let release = match &self.file.release {
+            None => None,
+            Some(r) => Some(self.release(r).map_err(&ve)?),
+        };
+        let first_name = "stage 1 (the file's [law], from the separation)".to_string();
+        Ok(MissionScenario {
+            mission: Mission {
+                first: chain.case.clone(),
+                phases,
+                first_name,
+                l_max,
+            },
+            chain,
+            release,
+            facts: self.file.fact.clone(),
+        })
+    }
+
+    fn phase(&self, i: usize, p: &PhaseSection) -> Result<Phase, ParamError> {
+        let k = |name: &str| format!("phase[{i}].{name}");
+        let need = |name: &str, v: Option<f64>| {
+            v.ok_or_else(|| {
+                ParamError::choice(
+                    k(name),
+                    "(missing)",
+                    format!("is required with law = \"{}\"", law_name(p.law)),
+                )
+            })
+        };
+        // keys of the other laws are refused
+        let allowed: &[&str] = match p.law {
+            PhaseLawName::Law24 => &[
+                "a",
+                "b",
+                "L_end_km",
+                "F_min_N",
+                "F_max_N",
+                "delta_l_m",
+                "delta_V_m_per_s",
+            ],
+            PhaseLawName::Relay27 => &[
+                "L_end_km",
+                "F_min_N",
+                "F_max_N",
+                "design_end_angle_deg",
+                "F_min_range_N",
+            ],
+            PhaseLawName::Hold => &["holding_force_N"],
+            PhaseLawName::ConstantTension => &["F_N"],
+        };
+        for (name, v) in [
+            ("a", p.a),
+            ("b", p.b),
+            ("L_end_km", p.L_end_km),
+            ("F_min_N", p.F_min_N),
+            ("F_max_N", p.F_max_N),
+            ("delta_l_m", p.delta_l_m),
+            ("delta_V_m_per_s", p.delta_V_m_per_s),
+            ("holding_force_N", p.holding_force_N),
+            ("F_N", p.F_N),
+            ("design_end_angle_deg", p.design_end_angle_deg),
+            ("F_min_range_N", p.F_min_range_N.map(|r| r[0])),
+        ] {
+            if let Some(v) = v {
+                if !allowed.contains(&name) {
+                    return Err(ParamError::new(
+                        &k(name),
+                        v,
+                        format!(
+                            "does not apply to law = \"{}\" (its keys: {})",
+                            law_name(p.law),
+                            allowed.join(", ")
+                        )
+                        .as_str(),
+                    ));
+                }
+            }
+        }
+        let length =
+            |name: &str, v: f64| check(&k(name), v, LENGTH_KM, "a tether length").map(|x| x * 1e3);
+        let force = |name: &str, v: f64| check(&k(name), v, TENSION_N, "a tension");
+        let law = match p.law {
+            PhaseLawName::Law24 => {
+                let l_end = length("L_end_km", need("L_end_km", p.L_end_km)?)?;
+                PhaseLaw::Law24 {
+                    a: check(&k("a"), need("a", p.a)?, GAIN_AB, "a gain of (24)")?,
+                    b: check(&k("b"), need("b", p.b)?, GAIN_AB, "a gain of (24)")?,
+                    l_end,
+                    f_min: p.F_min_N.map(|f| force("F_min_N", f)).transpose()?,
+                    f_max: p.F_max_N.map(|f| force("F_max_N", f)).transpose()?,
+                    delta_l: check(
+                        &k("delta_l_m"),
+                        p.delta_l_m.unwrap_or(0.01 * l_end),
+                        Range::above(0.0, 1e7),
+                        "a length tolerance",
+                    )?,
+                    delta_v: check(
+                        &k("delta_V_m_per_s"),
+                        p.delta_V_m_per_s.unwrap_or(0.01),
+                        DELTA_V_M_PER_S,
+                        "a rate tolerance",
+                    )?,
+                }
+            }
+            PhaseLawName::Relay27 => {
+                let f_max = force("F_max_N", need("F_max_N", p.F_max_N)?)?;
+                let (f_min, angle) =
+                    match (p.F_min_N, p.design_end_angle_deg, p.F_min_range_N) {
+                        (Some(f), None, None) => (force("F_min_N", f)?, None),
+                        (None, Some(a), Some([lo, hi])) => {
+                            let a = check(
+                                &k("design_end_angle_deg"),
+                                a,
+                                THETA_DEG,
+                                "an in-plane angle",
+                            )?;
+                            let lo = force("F_min_range_N[0]", lo)?;
+                            let hi = force("F_min_range_N[1]", hi)?;
+                            if hi <= lo {
+                                return Err(ParamError::new(
+                                    k("F_min_range_N[1]"),
+                                    hi,
+                                    format!("must be > F_min_range_N[0] = {lo} N"),
+                                ));
+                            }
+                            (lo, Some((a.to_radians(), hi)))
+                        }
+                        (Some(f), Some(_), _) | (Some(f), _, Some(_)) => {
+                            return Err(ParamError::new(
+                                k("F_min_N"),
+                                f,
+                                "give either F_min_N or design_end_angle_deg with F_min_range_N \
+                             (F_min is then solved), not both",
+                            ))
+                        }
+                        (None, Some(_), None) => return Err(ParamError::choice(
+                            k("F_min_range_N"),
+                            "(missing)",
+                            "is required with design_end_angle_deg (the range searched for F_min)",
+                        )),
+                        (None, None, _) => {
+                            return Err(ParamError::choice(
+                                k("F_min_N"),
+                                "(missing)",
+                                "is required with law = \"relay27\" (or design_end_angle_deg with \
+                             F_min_range_N)",
+                            ))
+                        }
+                    };
+                let f_top = angle.map_or(f_min, |(_, hi)| hi);
+                if f_max <= f_top {
+                    return Err(ParamError::new(
+                        k("F_max_N"),
+                        f_max,
+                        format!("must be > the largest F_min = {f_top} N"),
+                    ));
+                }
+                PhaseLaw::Relay27 {
+                    f_min,
+                    f_max,
+                    l_end: length("L_end_km", need("L_end_km", p.L_end_km)?)?,
+                    angle,
+                }
+            }
+            PhaseLawName::Hold => PhaseLaw::Constant {
+                force: force(
+                    "holding_force_N",
+                    need("holding_force_N", p.holding_force_N)?,
+                )?,
+            },
+            PhaseLawName::ConstantTension => PhaseLaw::Constant {
+                force: check(&k("F_N"), need("F_N", p.F_N)?, FORCE_N, "a brake force")?,
+            },
+        };
+        let t_max = check(
+            &k("t_max_s"),
+            p.t_max_s,
+            Range::above(0.0, MAX_RUN_S),
+            "the longest duration of the phase",
+        )?;
+        let ends: Vec<(&str, f64)> = [
+            ("end_extra_s", p.end_extra_s),
+            ("duration_s", p.duration_s),
+            ("end_length_km", p.end_length_km),
+            ("end_rate_m_per_s", p.end_rate_m_per_s),
+            ("end_angle_deg", p.end_angle_deg),
+        ]
+        .into_iter()
+        .filter_map(|(n, v)| v.map(|v| (n, v)))
+        .collect();
+        let program_law = matches!(p.law, PhaseLawName::Law24 | PhaseLawName::Relay27);
+        let end = match ends.as_slice() {
+            [] if program_law => PhaseEnd::Program { extra: 0.0 },
+            [] => {
+                return Err(ParamError::choice(
+                    k("duration_s"),
+                    "(missing)",
+                    "a hold or constant-tension phase needs its end: one of duration_s, \
+                     end_length_km, end_rate_m_per_s, end_angle_deg",
+                ))
+            }
+            [(n, v)] => match *n {
+                "end_extra_s" if program_law => PhaseEnd::Program {
+                    extra: check(&k(n), *v, TIME_S, "a time after the program")?,
+                },
+                "end_extra_s" => {
+                    return Err(ParamError::new(
+                        &k(n),
+                        *v,
+                        "applies to the program laws (law24, relay27) only",
+                    ))
+                }
+                "duration_s" => PhaseEnd::Duration(check(
+                    &k(n),
+                    *v,
+                    Range::above(0.0, MAX_RUN_S),
+                    "a duration",
+                )?),
+                "end_length_km" => PhaseEnd::Length(length(n, *v)?),
+                "end_rate_m_per_s" => PhaseEnd::Rate(check(
+                    &k(n),
+                    *v,
+                    Range::closed(-100.0, 100.0),
+                    "a release rate",
+                )?),
+                _ => {
+                    PhaseEnd::Angle(check(&k(n), *v, THETA_DEG, "an in-plane angle")?.to_radians())
+                }
+            },
+            [(a, _), (b, vb), ..] => {
+                return Err(ParamError::new(
+                    &k(b),
+                    *vb,
+                    format!("a phase has one end: {} and {} are both given", k(a), k(b)).as_str(),
+                ))
+            }
+        };
+        Ok(Phase {
+            name: p.name.clone(),
+            law,
+            end,
+            t_max,
+        })
+    }
+
+    fn release(&self, r: &ReleaseSection) -> Result<ReleaseSpec, ParamError> {
+        let m2 = self.file.system.m2_kg;
+        let mass = check(
+            "release.mass_kg",
+            r.mass_kg,
+            Range::above(0.0, m2),
+            "a part of body 2 (at most system.m2_kg)",
+        )?;
+        let cda = check(
+            "release.CdA_m2",
+            r.CdA_m2,
+            Range::closed(0.0, 1e3),
+            "a drag area",
+        )?;
+        let h = check(
+            "release.interface_altitude_km",
+            r.interface_altitude_km,
+            Range::above(0.0, 1e4),
+            "above the ellipsoid",
+        )?;
+        let t_max = check(
+            "release.t_max_s",
+            r.t_max_s,
+            Range::above(0.0, MAX_RUN_S),
+            "the longest propagation",
+        )?;
+        let rtol = check("release.rtol", r.rtol, RTOL, "relative tolerance")?;
+        let (y, mo, d, hh, mi, se) = parse_utc(&r.epoch_utc).ok_or_else(|| {
+            ParamError::choice(
+                "release.epoch_utc",
+                r.epoch_utc.clone(),
+                "must be a UTC time \"YYYY-MM-DDTHH:MM:SS\" between 1900 and 2100",
+            )
+        })?;
+        let io = self.file.initial_orbit.as_ref();
+        let inclination = io.map_or(0.0, |o| o.inclination_deg).to_radians();
+        let node = io.map_or(0.0, |o| o.node_deg).to_radians();
+        let u0 = io
+            .map_or(0.0, |o| o.perigee_argument_deg + o.true_anomaly_deg)
+            .to_radians();
+        let mut sweep = Vec::new();
+        for (j, a) in r.sweep_angles_deg.iter().enumerate() {
+            sweep.push(
+                check(
+                    &format!("release.sweep_angles_deg[{j}]"),
+                    *a,
+                    THETA_DEG,
+                    "an in-plane angle",
+                )?
+                .to_radians(),
+            );
+        }
+        Ok(ReleaseSpec {
+            mass,
+            cda,
+            interface_altitude: h * 1e3,
+            t_max,
+            rtol,
+            epoch: (y, mo, d, hh, mi, se),
+            inclination,
+            node,
+            u0,
+            sweep,
+        })
+    }
+}
+
+fn law_name(l: PhaseLawName) -> &'static str {
+    match l {
+        PhaseLawName::Law24 => "law24",
+        PhaseLawName::Relay27 => "relay27",
+        PhaseLawName::Hold => "hold",
+        PhaseLawName::ConstantTension => "constant_tension",
+    }
+}
