@@ -33,6 +33,7 @@ pub mod equilibrium;
 pub mod forces;
 pub mod insertion;
 pub mod measures;
+pub mod release;
 pub mod rosenbrock;
 pub mod rotating;
 pub mod simulate;
