@@ -500,3 +500,32 @@ fn geodetic_round_trip() {
         assert_eq!(g.latitude, z.signum() * PI / 2.0);
     }
 }
+
+/// Released exactly at an apsis (r . v = 0 at t0, as for a capsule released from a tether hanging
+/// along the local vertical): from the apogee the flight ends at the perigee half a period later; from
+/// the perigee, at the next perigee one period later (the passage at release is not "after" it).
+/// Tolerance as in the first test: 100 rtol a / (e v_p).
+#[test]
+fn release_at_an_apsis() {
+    let (rp, ra) = (R_EQ_EARTH + 200e3, R_EQ_EARTH + 400e3);
+    let (a, e) = ((rp + ra) / 2.0, (ra - rp) / (ra + rp));
+    let period = TAU * (a * a * a / MU).sqrt();
+    let frame = EarthFrame::new(0.5, 0.0, 0.0, 0.0).unwrap();
+    let stop = Stop {
+        interface_altitude: 120e3,
+        t_max: 3.0 * period,
+        at_perigee: true,
+    };
+    let vp = (MU * (1.0 + e) / rp).sqrt();
+    let tol = 100.0 * 1e-10 * a / (e * vp);
+    for (nu0, t_expected) in [(PI, 0.5 * period), (0.0, period)] {
+        let (r0, v0) = state_on_ellipse(a, e, nu0);
+        let f = propagate(&no_environment(), &frame, 0.0, r0, v0, &stop, 1e-10).unwrap();
+        eprintln!(
+            "apsis release nu0 = {nu0}: end {:?} at {:.6} s (expected {t_expected:.6} s, tol {tol:.1e})",
+            f.end, f.t_end
+        );
+        assert_eq!(f.end, EndKind::Perigee);
+        assert!((f.t_end - t_expected).abs() < tol, "{} s", f.t_end);
+    }
+}

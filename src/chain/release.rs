@@ -449,8 +449,9 @@ pub struct Stop {
     pub t_max: f64,
     /// Also stop at the first perigee passage after release (r . v through 0 upward) when the interface
     /// has not been crossed before it: the lowest point of the first descent, for a release that misses
-    /// the interface. With `false` the flight goes on (many revolutions under drag) to the interface or
-    /// `t_max`.
+    /// the interface. A release exactly at a perigee (r . v = 0 at t0) ends at the next one, a
+    /// revolution later. With `false` the flight goes on (many revolutions under drag) to the interface
+    /// or `t_max`.
     pub at_perigee: bool,
 }
 
