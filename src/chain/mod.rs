@@ -34,6 +34,7 @@ pub mod forces;
 pub mod insertion;
 pub mod measures;
 pub mod mission;
+pub mod release;
 pub mod rosenbrock;
 pub mod rotating;
 pub mod simulate;
