@@ -3,10 +3,13 @@
 //! flight facts.
 
 use super::io::{FileSet, WriteError};
-use crate::chain::measures::to_orbital;
-use crate::chain::mission::{sample_angle, MissionError, MissionRun};
-use crate::chain::simulate::{ChainRun, Sample};
-use crate::scenario::mission::MissionScenario;
+use crate::chain::measures::{tether_angles, to_orbital};
+use crate::chain::mission::{fly_phase, sample_angle, MissionError, MissionRun, Phase, PhaseEnd};
+use crate::chain::release::{
+    gmst, julian_date, propagate, EarthFrame, Flight, FreeBody, ReleaseError, Stop,
+};
+use crate::chain::simulate::{ChainRun, ChainSpec, Sample};
+use crate::scenario::mission::{MissionScenario, ReleaseSpec};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -163,4 +166,241 @@ pub fn phases_text(mr: &MissionRun) -> String {
         );
     }
     s
+}
+
+/// The release of the capsule at the end of a flown mission and its free flight.
+#[derive(Debug, Clone)]
+pub struct ReleaseResult {
+    /// Release time, s.
+    pub t: f64,
+    /// In-plane angle theta at release, rad.
+    pub theta: f64,
+    /// Its rate theta' at release (orbital axes of the centre of mass), rad/s.
+    pub theta_rate: f64,
+    /// The largest |theta| of the last phase before release (the swing's amplitude), rad.
+    pub swing_amplitude: f64,
+    /// Released length at release, m.
+    pub length: f64,
+    /// The capsule's velocity relative to the centre of mass of the system at release, in the centre
+    /// of mass's orbital axes (radial, along-track, normal), m/s.
+    pub dv_cm: [f64; 3],
+    /// The capsule's inertial speed minus the circular speed at its radius, m/s (negative: slower).
+    pub dv_circular: f64,
+    /// Geodetic altitude of the capsule at release, m.
+    pub altitude: f64,
+    /// The free flight.
+    pub flight: Flight,
+}
+
+/// One point of the sweep of the release angle.
+#[derive(Debug, Clone)]
+pub struct SweepPoint {
+    /// Release angle theta, rad.
+    pub theta: f64,
+    /// The release there.
+    pub release: ReleaseResult,
+}
+
+/// The capsule released from body 2 of the last sample of `run` (its samples from `from` on are the
+/// last phase's, whose largest |theta| is the swing amplitude), flown with `rs` in the environment of
+/// `spec`.
+pub fn release_capsule(
+    spec: &ChainSpec,
+    run: &ChainRun,
+    from: usize,
+    rs: &ReleaseSpec,
+) -> Result<ReleaseResult, ReleaseError> {
+    let s = run.samples.last().expect("a mission ends with a sample");
+    let (y, mo, d, h, mi, se) = rs.epoch;
+    let frame = EarthFrame::new(
+        rs.inclination,
+        rs.node,
+        rs.u0,
+        gmst(julian_date(y, mo, d, h, mi, se)?),
+    )?;
+    let body = FreeBody {
+        mu: spec.params.mu,
+        env: spec.params.env,
+        cda: rs.cda,
+        mass: rs.mass,
+    };
+    let r0 = [s.body2[0], s.body2[1], s.body2[2]];
+    let v0 = [s.body2[3], s.body2[4], s.body2[5]];
+    let flight = propagate(
+        &body,
+        &frame,
+        s.t,
+        r0,
+        v0,
+        &Stop {
+            interface_altitude: rs.interface_altitude,
+            t_max: s.t + rs.t_max,
+            at_perigee: true,
+        },
+        rs.rtol,
+    )?;
+    let ((theta, _), (theta_rate, _)) = tether_angles(s);
+    let swing_amplitude = run.samples[from..]
+        .iter()
+        .map(|x| sample_angle(x).abs())
+        .fold(0.0, f64::max);
+    let rel: [f64; 3] = std::array::from_fn(|j| s.body2[j + 3] - s.cm_v[j]);
+    let dv_cm = to_orbital(s, rel);
+    let rn = (r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]).sqrt();
+    let vn = (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2]).sqrt();
+    Ok(ReleaseResult {
+        t: s.t,
+        theta,
+        theta_rate,
+        swing_amplitude,
+        length: s.l,
+        dv_cm,
+        dv_circular: vn - (spec.params.mu / rn).sqrt(),
+        altitude: flight.release_altitude,
+        flight,
+    })
+}
+
+/// The sweep of the release angle: the last phase flown again from its start to each angle of
+/// `rs.sweep` (its end event replaced), the capsule released there.
+pub fn release_sweep(
+    ms: &MissionScenario,
+    mr: &MissionRun,
+    rs: &ReleaseSpec,
+) -> Result<Vec<SweepPoint>, crate::app::AnyError> {
+    let Some(last) = ms.mission.phases.last() else {
+        return Ok(Vec::new());
+    };
+    let index = ms.mission.phases.len();
+    let spec = &ms.mission.first.spec;
+    let dep = &ms.mission.first.deployment;
+    let from = mr.phases.last().map_or(0, |p| p.samples.0);
+    let mut out = Vec::new();
+    for &theta in &rs.sweep {
+        let mut state = mr.last_start.clone();
+        // the run up to the last phase's start, then the phase to this angle
+        let mut run = ChainRun {
+            samples: mr.run.samples[..from].to_vec(),
+            insertions: Vec::new(),
+            switches: Vec::new(),
+            steps: 0,
+            step_extremes: (0.0, 0.0),
+        };
+        let phase = Phase {
+            end: PhaseEnd::Angle(theta),
+            ..last.clone()
+        };
+        fly_phase(
+            spec,
+            &dep.model,
+            dep.spec.rtol,
+            &phase,
+            index,
+            &mut state,
+            &mut run,
+            |_| {},
+        )?;
+        let release = release_capsule(spec, &run, from, rs)?;
+        out.push(SweepPoint { theta, release });
+    }
+    Ok(out)
+}
+
+/// The release as JSON text.
+pub fn release_json(r: &ReleaseResult) -> String {
+    let f = &r.flight;
+    let (lat, lon, alt) = f.end_degrees();
+    let v = serde_json::json!({
+        "release_time_s": r.t,
+        "release_theta_deg": r.theta.to_degrees(),
+        "release_theta_rate_deg_per_s": r.theta_rate.to_degrees(),
+        "swing_amplitude_deg": r.swing_amplitude.to_degrees(),
+        "released_length_m": r.length,
+        "release_altitude_m": r.altitude,
+        "dv_relative_to_cm_m_per_s": {"radial": r.dv_cm[0], "along_track": r.dv_cm[1], "normal": r.dv_cm[2]},
+        "speed_minus_circular_m_per_s": r.dv_circular,
+        "osculating_at_release": {
+            "perigee_altitude_m": f.release.perigee_altitude(),
+            "apogee_altitude_m": f.release.apogee_altitude(),
+            "a_m": f.release.a, "e": f.release.e,
+        },
+        "flight_end": format!("{:?}", f.end),
+        "flight_end_time_s": f.t_end,
+        "flight_duration_s": f.t_end - r.t,
+        "end_latitude_deg": lat, "end_longitude_deg": lon, "end_altitude_m": alt,
+        "end_flight_path_angle_deg": f.flight_path_angle.to_degrees(),
+        "end_relative_flight_path_angle_deg": f.relative_flight_path_angle.to_degrees(),
+        "end_relative_speed_m_per_s": f.relative_speed,
+        "drag_work_J_per_kg": f.w_drag,
+        "ledger_residual_J_per_kg": f.ledger_residual,
+        "steps": f.steps,
+    });
+    serde_json::to_string_pretty(&v).unwrap_or_else(|_| "{}".into()) + "\n"
+}
+
+/// The capsule's track as CSV text (time after release, geodetic altitude, latitude, longitude).
+pub fn track_csv(r: &ReleaseResult) -> String {
+    let mut s = String::from("t_after_release_s,altitude_m,latitude_deg,longitude_deg\n");
+    for p in &r.flight.track {
+        let _ = writeln!(
+            s,
+            "{:.3},{:.3},{:.6},{:.6}",
+            p.t - r.t,
+            p.altitude,
+            p.latitude.to_degrees(),
+            p.longitude.to_degrees()
+        );
+    }
+    s
+}
+
+/// The sweep as CSV text.
+pub fn sweep_csv(points: &[SweepPoint]) -> String {
+    let mut s = String::from(
+        "release_theta_deg,release_time_s,dv_along_track_m_per_s,dv_radial_m_per_s,osculating_perigee_altitude_m,flight_end,end_time_after_release_s,end_latitude_deg,end_longitude_deg\n",
+    );
+    for p in points {
+        let r = &p.release;
+        let (lat, lon, _) = r.flight.end_degrees();
+        let _ = writeln!(
+            s,
+            "{:.4},{:.3},{:.4},{:.4},{:.1},{:?},{:.1},{:.4},{:.4}",
+            p.theta.to_degrees(),
+            r.t,
+            r.dv_cm[1],
+            r.dv_cm[0],
+            r.flight.release.perigee_altitude(),
+            r.flight.end,
+            r.flight.t_end - r.t,
+            lat,
+            lon
+        );
+    }
+    s
+}
+
+/// A summary of the release for the terminal.
+pub fn release_text(r: &ReleaseResult) -> String {
+    let f = &r.flight;
+    let (lat, lon, _) = f.end_degrees();
+    format!(
+        "  release at t = {:.0} s: theta = {:.2} deg (swing amplitude {:.2} deg), l = {:.1} m, altitude {:.1} km; \
+         velocity relative to the centre of mass {:.2} m/s along-track, {:.2} m/s radial\n  \
+         capsule: osculating perigee {:.1} km; {:?} after {:.0} s at latitude {:.3} deg, longitude {:.3} deg, \
+         flight-path angle {:.3} deg, speed {:.0} m/s relative to the air\n",
+        r.t,
+        r.theta.to_degrees(),
+        r.swing_amplitude.to_degrees(),
+        r.length,
+        r.altitude * 1e-3,
+        r.dv_cm[1],
+        r.dv_cm[0],
+        f.release.perigee_altitude() * 1e-3,
+        f.end,
+        f.t_end - r.t,
+        lat,
+        lon,
+        f.relative_flight_path_angle.to_degrees(),
+        f.relative_speed
+    )
 }

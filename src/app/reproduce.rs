@@ -109,11 +109,13 @@ pub fn reproduce(o: &ReproduceOptions) -> Result<String, AnyError> {
                 report.push_str(&scenario_section(&sc, &text, &r.quantities, o.sensitivity)?);
             }
             ScenarioKind::Chain => report.push_str(&chain_section(&mut files, &sc, &text, figs)?),
-            ScenarioKind::Mission => return Err(format!(
+            ScenarioKind::Mission => {
+                return Err(format!(
                 "{}: a mission scenario belongs in the missions folder (it has no paper values)",
                 sc.path
             )
-            .into()),
+                .into())
+            }
             ScenarioKind::VeCurves => {
                 let curves = ve_curves(&sc)?;
                 if let Some(f) = &fig_path {
