@@ -110,8 +110,12 @@ fn unperturbed_ellipse_reaches_the_kepler_perigee() {
         assert!((f.release.a / a - 1.0).abs() < 1e-12);
         assert!((f.release.e - e).abs() < 1e-12);
         assert!((f.release.perigee_altitude() - (rp - R_EQ_EARTH)).abs() < 1e-12 * a);
-        // no drag: no drag work, and the ledger is the Kepler energy's drift (module docs)
+        // no drag: no drag work, and the ledger is the drift of the Kepler energy, within
+        // 100 rtol mu / r0 (a state error of relative size 100 rtol, as above)
         assert_eq!(f.w_drag, 0.0);
+        let tol_e = 100.0 * rtol * MU / norm(r0);
+        eprintln!("  ledger {:.3e} J/kg (tol {tol_e:.1e})", f.ledger_residual);
+        assert!(f.ledger_residual < tol_e, "ledger {:e}", f.ledger_residual);
     }
 }
 
@@ -188,6 +192,18 @@ fn interface_crossing_converges_to_the_kepler_closed_form() {
         a_conv.abs() < tol_a(1e-8),
         "anomaly convergence: {a_conv:e} rad"
     );
+    // the longitude there: with i = 0 the ECI angle of the point is node + u0 + (nu_I - nu0), and
+    // the ECEF longitude that minus theta_g0 + omega_E t_I (tolerance: the anomaly's plus omega_E
+    // times the time's)
+    let lon = (0.2 + (nu0 + 0.3) + (nu_i - nu0) - (2.0 + OMEGA_EARTH * t_kepler) + PI)
+        .rem_euclid(TAU)
+        - PI;
+    let d_lon = (fine.end_geodetic.longitude - lon + PI).rem_euclid(TAU) - PI;
+    eprintln!("interface longitude off by {d_lon:.3e} rad");
+    assert!(
+        d_lon.abs() < tol_a(1e-10) + OMEGA_EARTH * tol_t(1e-10),
+        "longitude {d_lon:e} rad"
+    );
     // the flight-path angle at the interface (inertial): tan gamma = e sin nu / (1 + e cos nu)
     let gamma = (e * nu_i.sin()).atan2(1.0 + e * nu_i.cos());
     assert!(
@@ -246,7 +262,8 @@ fn ledger_holds_with_j2_and_drag_over_the_decay() {
     assert!(f.track[..f.track.len() - 1]
         .iter()
         .all(|p| p.altitude > 120e3));
-    // the inclination bounds the geodetic latitude (plus the J2 wobble of the plane, well below 1 deg)
+    // the inclination bounds the geodetic latitude, plus at most 0.2 deg between geodetic and
+    // geocentric latitude and the short-period J2 oscillation of the inclination (~0.01 deg)
     assert!(f
         .track
         .iter()

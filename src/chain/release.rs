@@ -166,10 +166,11 @@ fn r3(a: f64, x: [f64; 3]) -> [f64; 3] {
     [c * x[0] + s * x[1], -s * x[0] + c * x[1], x[2]]
 }
 
-/// Julian date of a calendar date and time (Vallado, 4th ed., algorithm 14):
-/// JD = 367 Y - INT(7 (Y + INT((M + 9) / 12)) / 4) + INT(275 M / 9) + D + 1 721 013.5
-/// + ((s / 60 + min) / 60 + h) / 24, days. Valid from 1900 March 1 to 2100 February 28 (the algorithm
-/// skips the Gregorian rule for centuries). The time scale is the caller's (UT1 for [`gmst`]).
+/// Julian date of a calendar date and time (Vallado, 4th ed., algorithm 14), in days:
+/// JD = 367 Y - INT(7 (Y + INT((M + 9) / 12)) / 4) + INT(275 M / 9) + D + 1 721 013.5 +
+/// ((s / 60 + min) / 60 + h) / 24. Valid from 1900 March 1 to 2100 February 28 (the algorithm
+/// skips the Gregorian rule for centuries). The time scale is the caller's (UT1 for [`gmst`]). The
+/// day is checked against 1..=31, not against the month's length.
 pub fn julian_date(
     year: i32,
     month: u32,
@@ -332,7 +333,7 @@ pub fn ecef_from_geodetic(lat: f64, lon: f64, h: f64) -> [f64; 3] {
 /// built on it stays finite.
 pub fn geodetic_altitude(pole: [f64; 3], r: [f64; 3]) -> f64 {
     let rn = norm(r);
-    if !(rn >= GEODETIC_MIN_RADIUS) {
+    if rn.is_nan() || rn < GEODETIC_MIN_RADIUS {
         return rn - R_EQ_EARTH;
     }
     let z = dot(r, pole);
@@ -535,6 +536,8 @@ const MAX_STALLS: usize = 8;
 /// the relative tolerance `rtol` with absolute tolerances `rtol |r0|`, `rtol |v0|` and `rtol mu / |r0|`;
 /// the interface and the perigee are events (root functions h_geodetic - h_interface and r . v), located
 /// on the dense output. A root of r . v at an apogee (downward) is passed over by restarting there.
+/// Roots are seen as sign changes between accepted steps: a graze that enters and leaves the interface
+/// within one step (a few tens of seconds) is not seen.
 ///
 /// Errors: non-positive mu or mass, negative C_d A, non-positive interface altitude, `t_max <= t0`,
 /// `rtol` outside [1e-14, 1e-3], a non-finite state or frame, a release at or below the interface, a
@@ -583,7 +586,7 @@ pub fn propagate(
     };
     let pole = env.pole;
     let h0 = geodetic_altitude(pole, r0);
-    if !(h0 > h_int) {
+    if h0.is_nan() || h0 <= h_int {
         return Err(ParamError::new(
             "release altitude",
             h0,
