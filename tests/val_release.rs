@@ -370,9 +370,9 @@ fn a_miss_ends_at_the_perigee() {
 /// The Earth frame: pole() is `pole_in_orbit_frame`; the model X axis at u0 = 0 is the node
 /// direction (cos Omega, sin Omega, 0) in ECI; the model Z axis (the orbit normal) is
 /// (sin i sin Omega, -sin i cos Omega, cos i) (the direction of the angular momentum of an orbit of
-/// inclination i and node Omega, the W axis of the PQW frame); the pole maps back to the ECI Z axis; and the ECEF longitude of
-/// a fixed inertial point decreases at omega_E while its latitude stays. Tolerance 1e-14 on unit
-/// vectors: a few roundings.
+/// inclination i and node Omega, the W axis of the PQW frame); the pole maps back to the ECI Z axis;
+/// and the ECEF longitude of a fixed inertial point decreases at omega_E while its latitude stays.
+/// Tolerance 1e-14 on unit vectors: a few roundings.
 #[test]
 fn earth_frame_pole_node_and_rotation() {
     for (inc, node, u0) in [

@@ -141,7 +141,8 @@ impl EarthFrame {
     }
 
     /// ECEF coordinates at the model time `t` (s) of the model-frame vector `x`:
-    /// R3(theta_g(t)) applied to [`Self::to_eci`] of x. A position only (a velocity would need the frame's rotation).
+    /// R3(theta_g(t)) applied to [`Self::to_eci`] of x. A position only (a velocity would need the
+    /// frame's rotation).
     pub fn to_ecef(&self, t: f64, x: [f64; 3]) -> [f64; 3] {
         r3(self.sidereal_angle(t), self.to_eci(x))
     }
