@@ -249,9 +249,10 @@ impl RelayProblem {
     /// Given F_max, find F_min in [`f_lo`, `f_hi`] (N) and t_n ([`Self::solve_t_n`] for each F_min) so that
     /// the program stops (L' = 0) at L_end with the in-plane angle `theta_end` (rad): a swing deployment
     /// that ends leading (theta < 0) or trailing the vertical by a chosen angle. The angle at the stop
-    /// grows with F_min (a slower deployment is deflected less by the Coriolis force); the root is
-    /// bracketed by the two ends and found by the Illinois method to 1e-6 rad. Returns the problem with
-    /// the F_min found (its `f_min`) and the solution.
+    /// is not monotone in F_min in general (it is for the YES2-class case, where a slower deployment
+    /// is deflected less; in `tests/val_mission.rs` it falls with F_min): the target must lie between
+    /// the angles at the two ends, which bracket the root, found by the Illinois method to 1e-6 rad.
+    /// Returns the problem with the F_min found (its `f_min`) and the solution.
     pub fn solve_f_min_for_angle(
         &self,
         f_max: f64,

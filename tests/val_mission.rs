@@ -1,0 +1,337 @@
+//! Multi-phase missions (`chain::mission`, `scenario::mission`) and the release (`app::mission`): the first
+//! phase is the chain scenario's own run bit for bit; a hold holds; end events land on their values; the
+//! energy ledger closes over all phases with J2 and drag; the relay designed from rest stops at its
+//! length; the lead-angle design hits its angle; the sweep reproduces the mission's own release bit for
+//! bit; bad phases are refused naming the key. None of the parameter sets is a paper case or the
+//! YES2-class case.
+
+use tether_deploy::app::mission::{release_capsule, release_sweep};
+use tether_deploy::chain::mission::sample_angle;
+use tether_deploy::chain::simulate::MechanismMode;
+use tether_deploy::design::relay::RelayProblem;
+use tether_deploy::nominal::NominalState;
+use tether_deploy::scenario::Scenario;
+
+/// A small two-stage mission at 800 km: law (24) to 2 km, a hold, the relay from rest to 5 km, a swing
+/// to an angle. `extra` is appended (environment, release).
+fn mission_text(kind: &str, phases: &str, extra: &str) -> String {
+    format!(
+        r#"title = "test mission"
+kind = "{kind}"
+[system]
+m1_kg = 60.0
+m2_kg = 8.0
+rho_kg_per_km = 0.25
+[orbit]
+altitude_km = 800.0
+[initial]
+V0_m_per_s = 2.0
+L0_m = 0.01
+[law]
+kind = "law24"
+a = 4.0
+b = 4.0
+L_end_km = 2.0
+F_min_N = 0.005
+[stop]
+kind = "length_and_rate"
+delta_l_m = 20.0
+delta_V_m_per_s = 0.01
+t_max_s = 30000.0
+[solver]
+rtol = 1e-10
+[chain]
+segment_km = 0.5
+stiffness_N = 5000.0
+m_i_kg = 0.2
+p_l_N_per_m = 0.243
+p_V_N_s_per_m = 7.824
+rtol = 1e-8
+dt_out_s = 10.0
+points_every = 0
+{extra}
+{phases}
+"#
+    )
+}
+
+const PHASES: &str = r#"
+[[phase]]
+name = "hold"
+law = "hold"
+holding_force_N = 5.0
+duration_s = 600.0
+t_max_s = 600.0
+[[phase]]
+name = "relay"
+law = "relay27"
+F_min_N = 0.01
+F_max_N = 1.0
+L_end_km = 5.0
+t_max_s = 30000.0
+[[phase]]
+name = "swing"
+law = "hold"
+holding_force_N = 10.0
+end_angle_deg = 0.0
+t_max_s = 8000.0
+"#;
+
+fn load(text: &str) -> Scenario {
+    Scenario::parse("test_mission.toml", text).unwrap()
+}
+
+/// The first phase of a mission is the chain scenario's own run, sample for sample: the mission flies
+/// it through the same leg function with the same settings (the same n_final when the later phases do
+/// not go longer).
+#[test]
+fn first_phase_is_the_chain_run_bit_for_bit() {
+    let hold = r#"
+[[phase]]
+name = "hold"
+law = "hold"
+holding_force_N = 5.0
+duration_s = 300.0
+t_max_s = 300.0
+"#;
+    let m = load(&mission_text("mission", hold, "")).mission().unwrap();
+    let mr = m.mission.fly(|_| {}).unwrap();
+    let c = load(&mission_text("chain", "", "")).chain().unwrap();
+    let (_, run) = c.case.run(|_, _| {}).unwrap();
+    let (a, b) = mr.phases[0].samples;
+    assert_eq!(a, 0);
+    assert_eq!(b, run.samples.len());
+    assert!(mr.run.samples[..b] == run.samples[..], "samples differ");
+    assert_eq!(mr.phases[0].max_errors, run.step_extremes);
+}
+
+/// A hold with the brake's force above the tension: once locked, the length does not move and the rate
+/// is exactly zero at every sample (the mechanism's Locked mode integrates V_l' = 0); the energy ledger
+/// still closes.
+#[test]
+fn hold_keeps_length_and_rate_and_events_land_on_their_values() {
+    let m = load(&mission_text("mission", PHASES, ""))
+        .mission()
+        .unwrap();
+    let mr = m.mission.fly(|_| {}).unwrap();
+    assert_eq!(mr.phases.len(), 4);
+    let (a, b) = mr.phases[1].samples;
+    let locked: Vec<_> = mr.run.samples[a..b]
+        .iter()
+        .skip_while(|s| s.mode != MechanismMode::Locked)
+        .collect();
+    assert!(
+        locked.len() > 50,
+        "the hold locks early: {} samples",
+        locked.len()
+    );
+    for s in &locked {
+        assert_eq!(s.v_l, 0.0);
+        assert_eq!(s.l, locked[0].l);
+    }
+    // the swing ends where theta crosses 0: the event is located on the dense output to the solver's
+    // root tolerance; |theta'| ~ 1e-3 rad/s and a located time within 1e-6 s give < 1e-8 rad
+    let last = mr.run.samples.last().unwrap();
+    let theta = sample_angle(last);
+    assert!(theta.abs() < 1e-6, "theta at the swing's end {theta:e} rad");
+    assert!(mr.phases[3].by_event);
+    // the relay phase's program: designed from rest, stops at 5 km (BVP to 1e-6 m); the chain ends
+    // within 1 % of it
+    let relay = &mr.phases[2];
+    let l_relay = mr.run.samples[relay.samples.1 - 1].l;
+    assert!(
+        (l_relay - 5000.0).abs() < 50.0,
+        "relay phase ends at l = {l_relay} m"
+    );
+    // the ledger over all phases: E + W_brake + W_rest - W_insert constant to the chain's tolerance
+    // (rtol 1e-8 on energies of ~1e9 J scale: 10 J would be the tolerance's own size; measured far below)
+    let first = &mr.run.samples[0];
+    let worst = mr
+        .run
+        .samples
+        .iter()
+        .map(|s| (s.energy + s.w_brake + s.w_rest + s.w_drag - s.w_insert - first.energy).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-2, "energy balance residual {worst} J");
+    eprintln!(
+        "hold/events: theta_end = {theta:e} rad, relay end l = {l_relay} m, residual {worst:e} J"
+    );
+}
+
+/// With J2 and drag on an elliptic inclined orbit the ledger E + W_brake + W_rest + W_drag - W_insert
+/// closes over all four phases to 1e-4 of the drag work (the bound of `val_environment`'s chain test:
+/// the drag work is booked, not lost); without W_drag it would miss by the drag work itself.
+#[test]
+fn energy_ledger_closes_over_the_mission_with_j2_and_drag() {
+    let env = r#"
+[environment]
+J2 = 1.08262668e-3
+atmosphere = "exponential"
+density_scale = 50.0
+tether_diameter_mm = 0.5
+body1_CdA_per_m_m2_per_kg = 0.01
+body2_CdA_per_m_m2_per_kg = 0.02
+[initial_orbit]
+perigee_altitude_km = 700.0
+apogee_altitude_km = 900.0
+inclination_deg = 51.6
+true_anomaly_deg = 30.0
+"#;
+    let m = load(&mission_text("mission", PHASES, env))
+        .mission()
+        .unwrap();
+    let mr = m.mission.fly(|_| {}).unwrap();
+    let first = &mr.run.samples[0];
+    let last = mr.run.samples.last().unwrap();
+    let worst = mr
+        .run
+        .samples
+        .iter()
+        .map(|s| (s.energy + s.w_brake + s.w_rest + s.w_drag - s.w_insert - first.energy).abs())
+        .fold(0.0, f64::max);
+    assert!(last.w_drag > 0.0);
+    assert!(
+        worst < 1e-4 * last.w_drag,
+        "residual {worst} J against W_drag {} J",
+        last.w_drag
+    );
+    eprintln!(
+        "ledger with J2 and drag: residual {worst:e} J, W_drag {:e} J",
+        last.w_drag
+    );
+}
+
+/// The relay boundary-value problem from rest (a hold, L' = 0) at any start time: the program stops with
+/// L' = 0 at L_end (to the problem's 1e-6 m); the lead-angle design then solves F_min so that it stops at
+/// a chosen angle between those at the two ends of the F_min range (to 1e-6 rad).
+#[test]
+fn relay_from_rest_and_the_lead_angle_design() {
+    let sc = load(&mission_text("mission", PHASES, ""))
+        .nominal()
+        .unwrap();
+    let model = sc.deployment.model;
+    let start = NominalState {
+        l: 2000.0,
+        l_dot: 0.0,
+        theta: 0.02,
+        theta_dot: 0.0,
+        beta: 0.0,
+        beta_dot: 0.0,
+    };
+    let p =
+        RelayProblem::from_state(model, start, 12_345.0, 0.01, 5000.0, 60_000.0, 1e-10).unwrap();
+    let sol = p.solve_t_n(1.0).unwrap();
+    assert!((sol.end.l_end - 5000.0).abs() < 1e-6, "{:?}", sol.end);
+    assert!(sol.end.stopped && sol.end.t_n > 12_345.0);
+    let lo = p.solve_t_n(1.0).unwrap().end.theta_end;
+    let hi = RelayProblem {
+        f_min: 0.03,
+        ..p.clone()
+    }
+    .solve_t_n(1.0)
+    .unwrap()
+    .end
+    .theta_end;
+    assert!(
+        hi > lo,
+        "theta at the stop {lo} (F_min 0.01 N) vs {hi} (0.03 N)"
+    );
+    let target = 0.5 * (lo + hi);
+    let (p2, sol2) = p.solve_f_min_for_angle(1.0, target, 0.01, 0.03).unwrap();
+    assert!((sol2.end.theta_end - target).abs() <= 1e-6);
+    assert!((sol2.end.l_end - 5000.0).abs() < 1e-6);
+    assert!(p2.f_min > 0.01 && p2.f_min < 0.03);
+    eprintln!(
+        "relay from rest: t_n = {} s; theta at stop {:.3} deg (F_min 0.01) .. {:.3} deg (0.03); F_min for {:.3} deg: {} N",
+        sol.end.t_n,
+        lo.to_degrees(),
+        hi.to_degrees(),
+        target.to_degrees(),
+        p2.f_min
+    );
+}
+
+/// The sweep flies the last phase again from its saved start: released at the mission's own release
+/// angle it reproduces the mission's release bit for bit (the same leg from the same state).
+#[test]
+fn sweep_at_the_release_angle_reproduces_the_release() {
+    let rel = r#"
+[release]
+mass_kg = 3.0
+CdA_m2 = 0.1
+interface_altitude_km = 120.0
+t_max_s = 20000.0
+epoch_utc = "2030-03-20T12:00:00"
+sweep_angles_deg = [0.0]
+"#;
+    let text = mission_text("mission", PHASES, "") + rel;
+    let ms = load(&text).mission().unwrap();
+    let mr = ms.mission.fly(|_| {}).unwrap();
+    let rs = ms.release.as_ref().unwrap();
+    let from = mr.phases.last().unwrap().samples.0;
+    let r = release_capsule(&ms.mission.first.spec, &mr.run, from, rs).unwrap();
+    let sweep = release_sweep(&ms, &mr, rs).unwrap();
+    assert_eq!(sweep.len(), 1);
+    let s = &sweep[0].release;
+    assert_eq!(s.t, r.t);
+    assert_eq!(s.dv_cm, r.dv_cm);
+    assert_eq!(s.flight.r_end, r.flight.r_end);
+    // the capsule hanging below the centre of mass moves slower than it: dv along-track < 0
+    assert!(r.dv_cm[1] < 0.0);
+}
+
+/// Bad phases: a key of another law, two ends, a missing end, a missing key, a relay without F_min,
+/// [[phase]] outside a mission, an end never reached — each an error naming the key or the phase.
+#[test]
+fn bad_phases_are_refused_naming_the_key() {
+    let case = |phases: &str| -> String {
+        match Scenario::parse("m.toml", &mission_text("mission", phases, "")) {
+            Err(e) => e.to_string(),
+            Ok(sc) => match sc.mission() {
+                Err(e) => e.to_string(),
+                Ok(ms) => match ms.mission.fly(|_| {}) {
+                    Err(e) => e.to_string(),
+                    Ok(_) => "accepted".to_string(),
+                },
+            },
+        }
+    };
+    let m = case("[[phase]]\nname = \"h\"\nlaw = \"hold\"\nholding_force_N = 5.0\nF_N = 1.0\nduration_s = 10.0\nt_max_s = 10.0\n");
+    assert!(
+        m.contains("phase[0].F_N") && m.contains("does not apply"),
+        "{m}"
+    );
+    let m = case("[[phase]]\nname = \"h\"\nlaw = \"hold\"\nholding_force_N = 5.0\nduration_s = 10.0\nend_angle_deg = 3.0\nt_max_s = 10.0\n");
+    assert!(
+        m.contains("phase[0].end_angle_deg") && m.contains("one end"),
+        "{m}"
+    );
+    let m =
+        case("[[phase]]\nname = \"h\"\nlaw = \"hold\"\nholding_force_N = 5.0\nt_max_s = 10.0\n");
+    assert!(
+        m.contains("phase[0].duration_s") && m.contains("needs its end"),
+        "{m}"
+    );
+    let m = case("[[phase]]\nname = \"r\"\nlaw = \"relay27\"\nF_max_N = 1.0\nL_end_km = 4.0\nt_max_s = 100.0\n");
+    assert!(
+        m.contains("phase[0].F_min_N") && m.contains("required"),
+        "{m}"
+    );
+    let m = case("[[phase]]\nname = \"h\"\nlaw = \"holdd\"\nt_max_s = 10.0\n");
+    assert!(m.contains("phase") && m.contains("holdd"), "{m}");
+    // an angle the hold never reaches within t_max: the error names the phase and what theta did
+    let m = case("[[phase]]\nname = \"short swing\"\nlaw = \"hold\"\nholding_force_N = 5.0\nend_angle_deg = 60.0\nt_max_s = 200.0\n");
+    assert!(
+        m.contains("phase 1 (short swing)") && m.contains("theta went from"),
+        "{m}"
+    );
+    let chain_with_phase = mission_text("chain", "[[phase]]\nname = \"h\"\nlaw = \"hold\"\nholding_force_N = 5.0\nduration_s = 10.0\nt_max_s = 10.0\n", "");
+    let m = Scenario::parse("c.toml", &chain_with_phase)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(m.contains("[[phase]]") && m.contains("\"mission\""), "{m}");
+    let ms = load(&mission_text("mission", "", ""));
+    let m = ms.mission().err().unwrap().to_string();
+    assert!(m.contains("at least one [[phase]]"), "{m}");
+}
