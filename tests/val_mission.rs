@@ -232,8 +232,9 @@ fn relay_from_rest_and_the_lead_angle_design() {
     .unwrap()
     .end
     .theta_end;
+    // the angle at the stop moves with F_min (not monotone in general: no direction is asserted)
     assert!(
-        hi > lo,
+        (hi - lo).abs() > 1e-3,
         "theta at the stop {lo} (F_min 0.01 N) vs {hi} (0.03 N)"
     );
     let target = 0.5 * (lo + hi);

@@ -79,6 +79,9 @@ fn val_report_reproduce_verdict_flips_in_a_copy_of_the_claims() {
             .arg(&figs)
             .arg("--validation")
             .arg(&val)
+            // no missions (their flight times would differ between the two reports)
+            .arg("--missions")
+            .arg(dir.join("no_missions"))
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -9,7 +9,8 @@ use crate::chain::release::{
     gmst, julian_date, propagate, EarthFrame, Flight, FreeBody, ReleaseError, Stop,
 };
 use crate::chain::simulate::{ChainRun, ChainSpec, Sample};
-use crate::scenario::mission::{MissionScenario, ReleaseSpec};
+use crate::scenario::mission::{MissionQuantity, MissionScenario, ReleaseSpec};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -177,7 +178,7 @@ pub struct ReleaseResult {
     pub theta: f64,
     /// Its rate theta' at release (orbital axes of the centre of mass), rad/s.
     pub theta_rate: f64,
-    /// The largest |theta| of the last phase before release (the swing's amplitude), rad.
+    /// The largest |theta| of the last phase before release, its start included (the swing's amplitude), rad.
     pub swing_amplitude: f64,
     /// Released length at release, m.
     pub length: f64,
@@ -240,7 +241,7 @@ pub fn release_capsule(
         rs.rtol,
     )?;
     let ((theta, _), (theta_rate, _)) = tether_angles(s);
-    let swing_amplitude = run.samples[from..]
+    let swing_amplitude = run.samples[from.saturating_sub(1)..]
         .iter()
         .map(|x| sample_angle(x).abs())
         .fold(0.0, f64::max);
@@ -403,4 +404,46 @@ pub fn release_text(r: &ReleaseResult) -> String {
         f.relative_flight_path_angle.to_degrees(),
         f.relative_speed
     )
+}
+
+/// Our value of each [`MissionQuantity`] of a flown mission (with its release, for the two that need
+/// one), in the quantity's unit.
+pub fn mission_quantities(
+    mr: &MissionRun,
+    release: Option<&ReleaseResult>,
+) -> BTreeMap<MissionQuantity, f64> {
+    let mut q = BTreeMap::new();
+    let last = mr.run.samples.last().expect("a mission has samples");
+    let end_of = |k: usize| &mr.run.samples[mr.phases[k].samples.1 - 1];
+    q.insert(MissionQuantity::FirstStageLengthKm, end_of(0).l * 1e-3);
+    q.insert(MissionQuantity::DeployedLengthKm, last.l * 1e-3);
+    if mr.phases.len() >= 2 {
+        let lock = end_of(mr.phases.len() - 2);
+        q.insert(
+            MissionQuantity::LeadAngleAtLockDeg,
+            -sample_angle(lock).to_degrees(),
+        );
+    }
+    q.insert(
+        MissionQuantity::ReleaseAngleDeg,
+        sample_angle(last).to_degrees(),
+    );
+    let from = mr.phases.last().map_or(0, |p| p.samples.0);
+    q.insert(
+        MissionQuantity::SwingAmplitudeDeg,
+        mr.run.samples[from.saturating_sub(1)..]
+            .iter()
+            .map(|s| sample_angle(s).abs())
+            .fold(0.0, f64::max)
+            .to_degrees(),
+    );
+    q.insert(MissionQuantity::MissionDurationH, last.t / 3600.0);
+    if let Some(r) = release {
+        q.insert(MissionQuantity::ReleaseDvAlongTrackMPerS, r.dv_cm[1]);
+        q.insert(
+            MissionQuantity::CapsulePerigeeKm,
+            r.flight.release.perigee_altitude() * 1e-3,
+        );
+    }
+    q
 }

@@ -34,6 +34,8 @@ pub struct ReproduceOptions {
     pub cases: PathBuf,
     /// Folder of the figures.
     pub figures: PathBuf,
+    /// Folder of the mission scenarios (`missions/`).
+    pub missions: PathBuf,
     /// Folder of the report (with `studies.toml`, `tuning/law24_limits.toml`; the studies' data go to
     /// `studies/` in it).
     pub validation: PathBuf,
@@ -136,6 +138,15 @@ pub fn reproduce(o: &ReproduceOptions) -> Result<String, AnyError> {
     }
     report.push_str(&design(&mut files, o)?);
     report.push_str(&tuning(&mut files, o)?);
+    log("low orbits and missions");
+    report.push_str(&super::commands::mission::low_orbit_section(
+        &o.validation.join("environment"),
+    )?);
+    report.push_str(&super::commands::mission::reproduce_section(
+        &mut files,
+        &o.missions,
+        figs,
+    )?);
     if o.studies {
         report.push_str(&studies_section(&mut files, o)?);
         log("sampled controller and gain design");

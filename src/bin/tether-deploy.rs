@@ -263,6 +263,9 @@ enum Command {
         /// Folder for the figures.
         #[arg(long, default_value = "figures")]
         figures: PathBuf,
+        /// Folder of the mission scenarios.
+        #[arg(long, default_value = "missions")]
+        missions: PathBuf,
         /// Folder for the report.
         #[arg(long, default_value = "validation")]
         validation: PathBuf,
@@ -475,6 +478,7 @@ fn execute(command: Command) -> Result<String, AnyError> {
         Command::Reproduce {
             cases,
             figures,
+            missions,
             validation,
             no_sensitivity,
             no_studies,
@@ -483,6 +487,7 @@ fn execute(command: Command) -> Result<String, AnyError> {
             &tether_deploy::app::reproduce::ReproduceOptions {
                 cases,
                 figures,
+                missions,
                 validation,
                 sensitivity: !no_sensitivity,
                 studies: !no_studies,

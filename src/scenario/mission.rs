@@ -122,18 +122,92 @@ pub struct ReleaseSection {
     pub sweep_angles_deg: Vec<f64>,
 }
 
-/// `[[fact]]`: a flight fact to compare with (not a claim the model must reproduce).
+/// A quantity of a flown mission that a flight fact is compared with ([`FactSection::ours`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissionQuantity {
+    /// Released length at the end of the first phase, km.
+    FirstStageLengthKm,
+    /// Released length at release, km.
+    DeployedLengthKm,
+    /// How far body 2 leads the local vertical when the brake locks (the end of the phase before the
+    /// last; -theta), deg.
+    LeadAngleAtLockDeg,
+    /// In-plane angle theta at release, deg.
+    ReleaseAngleDeg,
+    /// The largest |theta| of the last phase (the swing's amplitude), deg.
+    SwingAmplitudeDeg,
+    /// The capsule's along-track velocity relative to the centre of mass at release, m/s.
+    ReleaseDvAlongTrackMPerS,
+    /// The capsule's osculating perigee altitude after release, km.
+    CapsulePerigeeKm,
+    /// Time from the separation to the release, h.
+    MissionDurationH,
+}
+
+impl MissionQuantity {
+    /// Every quantity.
+    pub const ALL: [MissionQuantity; 8] = [
+        MissionQuantity::FirstStageLengthKm,
+        MissionQuantity::DeployedLengthKm,
+        MissionQuantity::LeadAngleAtLockDeg,
+        MissionQuantity::ReleaseAngleDeg,
+        MissionQuantity::SwingAmplitudeDeg,
+        MissionQuantity::ReleaseDvAlongTrackMPerS,
+        MissionQuantity::CapsulePerigeeKm,
+        MissionQuantity::MissionDurationH,
+    ];
+
+    /// Its name in a scenario file.
+    pub fn name(&self) -> &'static str {
+        match self {
+            MissionQuantity::FirstStageLengthKm => "first_stage_length_km",
+            MissionQuantity::DeployedLengthKm => "deployed_length_km",
+            MissionQuantity::LeadAngleAtLockDeg => "lead_angle_at_lock_deg",
+            MissionQuantity::ReleaseAngleDeg => "release_angle_deg",
+            MissionQuantity::SwingAmplitudeDeg => "swing_amplitude_deg",
+            MissionQuantity::ReleaseDvAlongTrackMPerS => "release_dv_along_track_m_per_s",
+            MissionQuantity::CapsulePerigeeKm => "capsule_perigee_km",
+            MissionQuantity::MissionDurationH => "mission_duration_h",
+        }
+    }
+
+    /// Its unit.
+    pub fn unit(&self) -> &'static str {
+        match self {
+            MissionQuantity::FirstStageLengthKm
+            | MissionQuantity::DeployedLengthKm
+            | MissionQuantity::CapsulePerigeeKm => "km",
+            MissionQuantity::LeadAngleAtLockDeg
+            | MissionQuantity::ReleaseAngleDeg
+            | MissionQuantity::SwingAmplitudeDeg => "deg",
+            MissionQuantity::ReleaseDvAlongTrackMPerS => "m/s",
+            MissionQuantity::MissionDurationH => "h",
+        }
+    }
+
+    /// Whether it needs a `[release]`.
+    pub fn needs_release(&self) -> bool {
+        matches!(
+            self,
+            MissionQuantity::ReleaseDvAlongTrackMPerS | MissionQuantity::CapsulePerigeeKm
+        )
+    }
+}
+
+/// `[[fact]]`: a flight fact to compare with (not a claim the model must reproduce: no verdict is
+/// computed, only the difference).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FactSection {
-    /// What it is, with its unit.
+    /// What it is.
     pub name: String,
     /// The value.
     pub value: f64,
-    /// Its unit, as the quantity's.
+    /// Its unit: the quantity's.
     pub unit: String,
-    /// Which of our values it is compared with (`MissionQuantity` names in the application layer).
-    pub ours: String,
+    /// Which of our values it is compared with.
+    pub ours: MissionQuantity,
     /// Where the fact comes from.
     pub source: String,
 }
@@ -259,6 +333,27 @@ impl Scenario {
             None => None,
             Some(r) => Some(self.release(r).map_err(&ve)?),
         };
+        for (i, f) in self.file.fact.iter().enumerate() {
+            if f.unit != f.ours.unit() {
+                return Err(self.parse_err(format!(
+                    "fact[{i}].unit = `{}`: the unit of `{}` is `{}`",
+                    f.unit,
+                    f.ours.name(),
+                    f.ours.unit()
+                )));
+            }
+            if !f.value.is_finite() {
+                return Err(
+                    self.parse_err(format!("fact[{i}].value = {}: must be finite", f.value))
+                );
+            }
+            if f.ours.needs_release() && release.is_none() {
+                return Err(self.parse_err(format!(
+                    "fact[{i}].ours = `{}` needs a [release] section",
+                    f.ours.name()
+                )));
+            }
+        }
         let first_name = "stage 1 (the file's [law], from the separation)".to_string();
         Ok(MissionScenario {
             mission: Mission {

@@ -13,6 +13,7 @@ use std::path::Path;
 pub mod controller;
 pub mod design;
 pub mod gains;
+pub mod mission;
 pub mod paper;
 pub mod studies;
 pub mod tuning;
