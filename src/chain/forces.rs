@@ -274,43 +274,56 @@ impl ChainModel<'_> {
     /// returns the (total, elastic) tension of the first link, N, which drives the mechanism (29). The
     /// mechanism's four components of `dy` are left untouched.
     pub fn point_rates(&self, t: f64, y: &[f64], dy: &mut [f64]) -> (f64, f64) {
+        // One pass over the points, without index arithmetic: point p gets its gravity, then the pull
+        // of link p - 1 (carried from the previous point), then that of link p, in the order (and with
+        // the operations) of the two-pass form g_p - f_{p-1} / m_p + f_p / m_p, so that the rates are
+        // bitwise those of the loops over points and over links (checked by `cmp` of the paper cases'
+        // outputs, validation/CHAIN.md, "Speed (issue 14)").
         let n = self.chain.n();
         let mu = self.params.mu;
         let (rr, _) = self.reference.at(t);
         let big = norm(rr);
-        for k in 0..n {
-            let q = v3(y, ir(k));
-            let g = gravity_difference_from(mu, rr, big, q);
-            for j in 0..3 {
-                dy[ir(k) + j] = y[iv(k) + j];
-                dy[iv(k) + j] = g[j];
-            }
-        }
-        // the links, with each distance computed once
         let il = idx_l(n);
         let first_rest = self.chain.first_rest(y[il]);
+        let points = &y[..6 * n];
+        let mut next_points = points.chunks_exact(6).skip(1);
+        let mut rests = std::iter::once(first_rest).chain(self.chain.fixed_rest.iter().copied());
+        // the force of link p - 1 on point p - 1 (its reaction acts on point p), if taut
+        let mut carried: Option<[f64; 3]> = None;
         let (mut t0, mut t0e) = (0.0, 0.0);
-        for k in 0..n - 1 {
-            let rest = if k == 0 {
-                first_rest
-            } else {
-                self.chain.fixed_rest[k - 1]
-            };
-            let dr = sub(v3(y, ir(k + 1)), v3(y, ir(k)));
-            let d = norm(dr);
-            let (tk, te) = self.link_tensions(y, k, rest, dr, d);
-            if k == 0 {
-                (t0, t0e) = (tk, te);
-            }
-            if tk != 0.0 {
-                let s = tk / d;
-                let (a, b) = (1.0 / self.chain.masses[k], 1.0 / self.chain.masses[k + 1]);
+        for (k, ((yk, dk), &mk)) in points
+            .chunks_exact(6)
+            .zip(dy[..6 * n].chunks_exact_mut(6))
+            .zip(&self.chain.masses[..n])
+            .enumerate()
+        {
+            let q = [yk[0], yk[1], yk[2]];
+            let mut a = gravity_difference_from(mu, rr, big, q);
+            dk[..3].copy_from_slice(&yk[3..6]);
+            if let Some(f) = carried.take() {
+                let b = 1.0 / mk;
                 for j in 0..3 {
-                    let f = s * dr[j];
-                    dy[iv(k) + j] += f * a;
-                    dy[iv(k + 1) + j] -= f * b;
+                    a[j] -= f[j] * b;
                 }
             }
+            if let (Some(yn), Some(rest)) = (next_points.next(), rests.next()) {
+                let dr = [yn[0] - yk[0], yn[1] - yk[1], yn[2] - yk[2]];
+                let d = norm(dr);
+                let (tk, te) = self.link_tensions(y, k, rest, dr, d);
+                if k == 0 {
+                    (t0, t0e) = (tk, te);
+                }
+                if tk != 0.0 {
+                    let s = tk / d;
+                    let f = [s * dr[0], s * dr[1], s * dr[2]];
+                    let inv = 1.0 / mk;
+                    for j in 0..3 {
+                        a[j] += f[j] * inv;
+                    }
+                    carried = Some(f);
+                }
+            }
+            dk[3..6].copy_from_slice(&a);
         }
         if self.params.env.is_on() {
             self.environment_rates(t, y, dy);

@@ -62,65 +62,109 @@ pub struct VerletSettings {
 /// gradient dF/dl; the gravity gradient adds 3 K / |r|^3. For a uniform chain the bound tends to the
 /// exact 2 sqrt(c / (l m)) as n grows (test `val_verlet_omega_bound_bounds_the_spectrum`).
 pub fn omega_bound(model: &ChainModel, t: f64, y: &[f64]) -> f64 {
-    let chain = model.chain;
-    let n = chain.n();
-    let c = model.params.stiffness;
-    let m = &chain.masses;
-    let l = y[idx_l(n)];
-    let first_rest = chain.first_rest(l);
-    let kappa = |k: usize| {
-        let rest = if k == 0 {
-            first_rest
-        } else {
-            chain.fixed_rest[k - 1]
-        };
-        c / rest
-    };
-    let (rr, _) = model.reference.at(t);
-    let r0 = [rr[0] + y[0], rr[1] + y[1], rr[2] + y[2]];
-    let rn = (r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]).sqrt();
-    let mut grav = 3.0 * model.params.mu / (rn * rn * rn);
-    let env = &model.params.env;
-    if env.has_j2() {
-        // the J2 gradient's norm is below 33 J2 (R/r)^2 times 3 K / r^3 (each of its three terms bounded
-        // with |s| <= 1, `environment::Environment::j2_jvp`)
-        grav *= 1.0 + 33.0 * env.j2.abs() * (env.r_eq / rn).powi(2);
+    OmegaBound::new(model).at(model, t, y)
+}
+
+/// [`omega_bound`] for one chain (masses and formed links fixed): the Gershgorin rows of the points
+/// k >= 2, whose links' rest lengths do not change, are summed from terms computed once, so that a step
+/// costs three additions per point instead of two square roots and three divisions. The rows are added
+/// in the same order as in the one-shot form, so the bound is bitwise the same.
+struct OmegaBound {
+    /// For each point k >= 2: ((kappa_{k-1} + kappa_k) / m_k, kappa_{k-1} / sqrt(m_{k-1} m_k),
+    /// kappa_k / sqrt(m_k m_{k+1}) or None for the last point), 1/s^2.
+    rows: Vec<(f64, f64, Option<f64>)>,
+}
+
+impl OmegaBound {
+    fn new(model: &ChainModel) -> Self {
+        let chain = model.chain;
+        let n = chain.n();
+        let c = model.params.stiffness;
+        let m = &chain.masses;
+        // kappa of link k >= 1 (formed: its rest length is fixed)
+        let kappa = |k: usize| c / chain.fixed_rest[k - 1];
+        let rows = (2..n)
+            .map(|k| {
+                let prev = kappa(k - 1);
+                let next = if k + 1 < n { kappa(k) } else { 0.0 };
+                (
+                    (prev + next) / m[k],
+                    prev / (m[k - 1] * m[k]).sqrt(),
+                    (k + 1 < n).then(|| next / (m[k] * m[k + 1]).sqrt()),
+                )
+            })
+            .collect();
+        Self { rows }
     }
-    // the reel's coupling to the points 0 and 1, and its own row
-    let mut reel_point = [0.0; 2];
-    let mut top = 0.0_f64;
-    if let Mechanism::Release(brake) = model.mechanism {
-        let mi = model.params.m_i;
-        let d = {
-            let dr = [y[6] - y[0], y[7] - y[1], y[8] - y[2]];
-            (dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]).sqrt()
+
+    /// The bound at state `y` and time `t` (rad/s), for the chain of [`Self::new`].
+    fn at(&self, model: &ChainModel, t: f64, y: &[f64]) -> f64 {
+        let chain = model.chain;
+        let n = chain.n();
+        let c = model.params.stiffness;
+        let m = &chain.masses;
+        let l = y[idx_l(n)];
+        let first_rest = chain.first_rest(l);
+        let kappa = |k: usize| {
+            let rest = if k == 0 {
+                first_rest
+            } else {
+                chain.fixed_rest[k - 1]
+            };
+            c / rest
         };
-        let s = (d / first_rest).max(1.0);
-        let k0 = kappa(0);
-        let (fl, _) = brake.gradient(t, l, y[idx_l(n) + 1]);
-        reel_point = [
-            k0 * s.sqrt() / (mi * m[0]).sqrt(),
-            k0 * s.sqrt() / (mi * m[1]).sqrt(),
-        ];
-        top = (k0 * s + fl.abs()) / mi + reel_point[0] + reel_point[1];
-    }
-    let mut prev = 0.0; // kappa of link k - 1
-    for k in 0..n {
-        let next = if k + 1 < n { kappa(k) } else { 0.0 };
-        let mut row = grav + (prev + next) / m[k];
-        if k > 0 {
-            row += prev / (m[k - 1] * m[k]).sqrt();
+        let (rr, _) = model.reference.at(t);
+        let r0 = [rr[0] + y[0], rr[1] + y[1], rr[2] + y[2]];
+        let rn = (r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2]).sqrt();
+        let mut grav = 3.0 * model.params.mu / (rn * rn * rn);
+        let env = &model.params.env;
+        if env.has_j2() {
+            // the J2 gradient's norm is below 33 J2 (R/r)^2 times 3 K / r^3 (each of its three terms
+            // bounded with |s| <= 1, `environment::Environment::j2_jvp`)
+            grav *= 1.0 + 33.0 * env.j2.abs() * (env.r_eq / rn).powi(2);
         }
-        if k + 1 < n {
-            row += next / (m[k] * m[k + 1]).sqrt();
+        // the reel's coupling to the points 0 and 1, and its own row
+        let mut reel_point = [0.0; 2];
+        let mut top = 0.0_f64;
+        if let Mechanism::Release(brake) = model.mechanism {
+            let mi = model.params.m_i;
+            let d = {
+                let dr = [y[6] - y[0], y[7] - y[1], y[8] - y[2]];
+                (dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]).sqrt()
+            };
+            let s = (d / first_rest).max(1.0);
+            let k0 = kappa(0);
+            let (fl, _) = brake.gradient(t, l, y[idx_l(n) + 1]);
+            reel_point = [
+                k0 * s.sqrt() / (mi * m[0]).sqrt(),
+                k0 * s.sqrt() / (mi * m[1]).sqrt(),
+            ];
+            top = (k0 * s + fl.abs()) / mi + reel_point[0] + reel_point[1];
         }
-        if k < 2 {
+        // the points 0 and 1, next to the growing first link
+        let mut prev = 0.0; // kappa of link k - 1
+        for k in 0..n.min(2) {
+            let next = if k + 1 < n { kappa(k) } else { 0.0 };
+            let mut row = grav + (prev + next) / m[k];
+            if k > 0 {
+                row += prev / (m[k - 1] * m[k]).sqrt();
+            }
+            if k + 1 < n {
+                row += next / (m[k] * m[k + 1]).sqrt();
+            }
             row += reel_point[k];
+            top = top.max(row);
+            prev = next;
         }
-        top = top.max(row);
-        prev = next;
+        for &(own, left, right) in &self.rows {
+            let mut row = grav + own + left;
+            if let Some(right) = right {
+                row += right;
+            }
+            top = top.max(row);
+        }
+        top.sqrt()
     }
-    top.sqrt()
 }
 
 /// The Verlet stepper for one model: the full rate vector f(t, y) at the end of every step is kept so
@@ -154,12 +198,15 @@ impl Stepper<'_, '_> {
         let half = 0.5 * h;
         let te = left.map_or(t + h, f64::next_down);
         // kick and drift of the points
-        for p in 0..il / 6 {
-            let (ir, iv) = (6 * p, 6 * p + 3);
+        for ((yp, fp), y1p) in y[..il]
+            .chunks_exact(6)
+            .zip(f[..il].chunks_exact(6))
+            .zip(y1[..il].chunks_exact_mut(6))
+        {
             for j in 0..3 {
-                let vh = y[iv + j] + half * f[iv + j];
-                y1[iv + j] = vh;
-                y1[ir + j] = y[ir + j] + h * vh;
+                let vh = yp[3 + j] + half * fp[3 + j];
+                y1p[3 + j] = vh;
+                y1p[j] = yp[j] + h * vh;
             }
         }
         match self.model.mechanism {
@@ -197,12 +244,14 @@ impl Stepper<'_, '_> {
             }
         }
         // second kick of the points (their accelerations do not depend on the velocities)
-        for p in 0..il / 6 {
-            let (ir, iv) = (6 * p, 6 * p + 3);
+        for (y1p, f1p) in y1[..il]
+            .chunks_exact_mut(6)
+            .zip(f1[..il].chunks_exact_mut(6))
+        {
             for j in 0..3 {
-                y1[iv + j] += half * f1[iv + j];
+                y1p[3 + j] += half * f1p[3 + j];
             }
-            f1[ir..ir + 3].copy_from_slice(&y1[iv..iv + 3]);
+            f1p[..3].copy_from_slice(&y1p[3..6]);
         }
     }
 }
@@ -306,6 +355,7 @@ where
         model,
         il: idx_l(model.chain.n()),
     };
+    let bound = OmegaBound::new(model);
     let Events { roots, count: nr } = events;
     let mut t = t0;
     let mut y = y0.to_vec();
@@ -327,7 +377,7 @@ where
                 reason: format!("more than {} Verlet steps", settings.max_steps),
             });
         }
-        let h_stab = settings.fraction * 2.0 / omega_bound(model, t, &y);
+        let h_stab = settings.fraction * 2.0 / bound.at(model, t, &y);
         // land on the next breakpoint and on the end time, without leaving a sliver of a step
         let ClippedStep {
             h,
