@@ -528,40 +528,47 @@ fn rates(
     } else {
         1.0 / (big * big * big)
     };
-    for (yk, dk) in y[..6 * n]
-        .chunks_exact(6)
-        .zip(dy[..6 * n].chunks_exact_mut(6))
-    {
-        let g = gravity_difference_fast(mu, rr, big, inv_big3, yk);
-        dk[0] = yk[3];
-        dk[1] = yk[4];
-        dk[2] = yk[5];
-        dk[3] = g[0];
-        dk[4] = g[1];
-        dk[5] = g[2];
-    }
     let il = idx_l(n);
     let first_rest = y[il] - geo.fixed_sum;
     let mut t0 = 0.0;
-    for (k, _) in taut.iter().enumerate().filter(|(_, &st)| st) {
-        let inv_rest = if k == 0 {
-            1.0 / first_rest
-        } else {
-            geo.inv_fixed_rest[k - 1]
-        };
-        let (dr, d) = link_vector(y, k);
-        let tk = c * (d * inv_rest - 1.0);
-        if k == 0 {
-            t0 = tk;
+    // one pass over the points: gravity, minus the pull of link k - 1 (carried), plus that of link k,
+    // the operations of a loop over points then one over the taut links, so bitwise the same
+    let points = &y[..6 * n];
+    let mut next_points = points.chunks_exact(6).skip(1);
+    let mut links = taut
+        .iter()
+        .zip(std::iter::once(1.0 / first_rest).chain(geo.inv_fixed_rest.iter().copied()));
+    let mut carried: Option<[f64; 3]> = None;
+    for (k, ((yk, dk), &inv_m)) in points
+        .chunks_exact(6)
+        .zip(dy[..6 * n].chunks_exact_mut(6))
+        .zip(&geo.inv_mass[..n])
+        .enumerate()
+    {
+        let mut a = gravity_difference_fast(mu, rr, big, inv_big3, yk);
+        dk[..3].copy_from_slice(&yk[3..6]);
+        if let Some(f) = carried.take() {
+            for j in 0..3 {
+                a[j] -= f[j] * inv_m;
+            }
         }
-        let s = tk / d;
-        let (ia, ib) = (geo.inv_mass[k], geo.inv_mass[k + 1]);
-        let (a, b) = (6 * k + 3, 6 * k + 9);
-        for j in 0..3 {
-            let f = s * dr[j];
-            dy[a + j] += f * ia;
-            dy[b + j] -= f * ib;
+        if let (Some(yn), Some((&is_taut, inv_rest))) = (next_points.next(), links.next()) {
+            if is_taut {
+                let dr = [yn[0] - yk[0], yn[1] - yk[1], yn[2] - yk[2]];
+                let d = (dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]).sqrt();
+                let tk = c * (d * inv_rest - 1.0);
+                if k == 0 {
+                    t0 = tk;
+                }
+                let s = tk / d;
+                let f = [s * dr[0], s * dr[1], s * dr[2]];
+                for j in 0..3 {
+                    a[j] += f[j] * inv_m;
+                }
+                carried = Some(f);
+            }
         }
+        dk[3..6].copy_from_slice(&a);
     }
     let force = match model.mechanism {
         Mechanism::Locked => {
@@ -1247,12 +1254,19 @@ where
             let (u1, rest) = rest.split_at(len);
             let (u2, u3) = rest.split_at(len);
             let e = tab.e;
-            for k in 0..len {
-                let ek = e[0] * u0[k] + e[1] * u1[k] + e[2] * u2[k] + e[3] * u3[k];
-                let w = atol[k] + rtol * y[k].abs().max(y1[k].abs());
+            for (((((a0, a1), a2), a3), (yk, y1k)), ak) in u0
+                .iter()
+                .zip(&u1[..len])
+                .zip(&u2[..len])
+                .zip(&u3[..len])
+                .zip(y[..len].iter().zip(&y1[..len]))
+                .zip(&atol[..len])
+            {
+                let ek = e[0] * a0 + e[1] * a1 + e[2] * a2 + e[3] * a3;
+                let w = ak + rtol * yk.abs().max(y1k.abs());
                 let q = ek / w;
                 sum += q * q;
-                finite &= y1[k].is_finite();
+                finite &= y1k.is_finite();
             }
         }
         let en = (sum / len as f64).sqrt();

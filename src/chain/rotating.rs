@@ -24,6 +24,7 @@
 //! turning axes can take more steps at the same tolerance (measured in `validation/CHAIN.md`, "Speed").
 
 use super::forces::{ChainModel, Reference};
+use std::cell::RefCell;
 use crate::solver::{
     integrate_implicit_with_pattern, Control, Events, ImplicitMethod, Outcome, Settings,
     SolverError, StepView,
@@ -90,17 +91,41 @@ impl Rotating {
     /// Right-hand side in turning axes: z' = R^T f(t, R z) - Omega e_z x z (units of the model's
     /// state rates).
     pub fn rhs(&self, model: &ChainModel<'_>, t: f64, z: &[f64], dz: &mut [f64]) {
-        let y = self.to_inertial(t, z);
-        model.rhs(t, &y, dz);
+        self.rhs_in(model, t, z, dz, &mut vec![0.0; z.len()]);
+    }
+
+    /// [`Self::rhs`] with the inertial-axes state built in `y` (of the state's length) instead of a new
+    /// vector: the integrators call it at every stage, without allocating.
+    pub fn rhs_in(&self, model: &ChainModel<'_>, t: f64, z: &[f64], dz: &mut [f64], y: &mut [f64]) {
+        y.copy_from_slice(z);
+        self.turn(t, 1.0, y);
+        model.rhs(t, y, dz);
         self.turn(t, -1.0, dz);
         self.minus_omega_cross(z, dz);
     }
 
     /// Jacobian-vector product in turning axes: (R^T J(t, R z) R - Omega [e_z x]) u.
     pub fn jvp(&self, model: &ChainModel<'_>, t: f64, z: &[f64], u: &[f64], out: &mut [f64]) {
-        let y = self.to_inertial(t, z);
-        let ru = self.to_inertial(t, u);
-        model.jvp(t, &y, &ru, out);
+        let len = z.len();
+        self.jvp_in(model, t, z, u, out, (&mut vec![0.0; len], &mut vec![0.0; len]));
+    }
+
+    /// [`Self::jvp`] with R z and R u built in the two vectors of `scratch` (of the state's length),
+    /// without allocating.
+    pub fn jvp_in(
+        &self,
+        model: &ChainModel<'_>,
+        t: f64,
+        z: &[f64],
+        u: &[f64],
+        out: &mut [f64],
+        (y, ru): (&mut [f64], &mut [f64]),
+    ) {
+        y.copy_from_slice(z);
+        self.turn(t, 1.0, y);
+        ru.copy_from_slice(u);
+        self.turn(t, 1.0, ru);
+        model.jvp(t, y, ru, out);
         self.turn(t, -1.0, out);
         self.minus_omega_cross(u, out);
     }
@@ -144,12 +169,24 @@ where
     let Events { roots, count } = events;
     let z0 = rot.to_turning(span.0, y0);
     let pattern = rot.jacobian_pattern(model);
+    // scratch states in inertial axes for the right-hand side, the Jacobian-vector product and the
+    // root functions (each closure has its own: diffsol may call one from inside another)
+    let scratch = || RefCell::new(vec![0.0; y0.len()]);
+    let (ys_rhs, ys_jvp, us_jvp, ys_roots) = (scratch(), scratch(), scratch(), scratch());
     let out = integrate_implicit_with_pattern(
-        |t, z, dz| rot.rhs(model, t, z, dz),
-        |t, z, u, jv| rot.jvp(model, t, z, u, jv),
+        |t, z, dz| rot.rhs_in(model, t, z, dz, &mut ys_rhs.borrow_mut()),
+        |t, z, u, jv| {
+            let (mut y, mut ru) = (ys_jvp.borrow_mut(), us_jvp.borrow_mut());
+            rot.jvp_in(model, t, z, u, jv, (&mut y, &mut ru))
+        },
         &pattern,
         Events {
-            roots: |t: f64, z: &[f64], g: &mut [f64]| roots(t, &rot.to_inertial(t, z), g),
+            roots: |t: f64, z: &[f64], g: &mut [f64]| {
+                let mut y = ys_roots.borrow_mut();
+                y.copy_from_slice(z);
+                rot.turn(t, 1.0, &mut y);
+                roots(t, &y, g)
+            },
             count,
         },
         &z0,
