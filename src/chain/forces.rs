@@ -209,6 +209,7 @@ impl ChainModel<'_> {
     /// Tensions (total, elastic) of link k, N, given its rest length and the vector dr between its ends
     /// with length d: elastic c (d/l_k - 1) plus damping on the strain rate if taut, (0, 0) if slack. The
     /// one formula behind [`Self::tension`], [`Self::elastic_tension`] and [`Self::rhs`].
+    #[inline(always)]
     fn link_tensions(&self, y: &[f64], k: usize, rest: f64, dr: [f64; 3], d: f64) -> (f64, f64) {
         if d < rest {
             return (0.0, 0.0);
@@ -300,10 +301,10 @@ impl ChainModel<'_> {
             let q = [yk[0], yk[1], yk[2]];
             let mut a = gravity_difference_from(mu, rr, big, q);
             dk[..3].copy_from_slice(&yk[3..6]);
+            let inv = 1.0 / mk;
             if let Some(f) = carried.take() {
-                let b = 1.0 / mk;
                 for j in 0..3 {
-                    a[j] -= f[j] * b;
+                    a[j] -= f[j] * inv;
                 }
             }
             if let (Some(yn), Some(rest)) = (next_points.next(), rests.next()) {
@@ -316,7 +317,6 @@ impl ChainModel<'_> {
                 if tk != 0.0 {
                     let s = tk / d;
                     let f = [s * dr[0], s * dr[1], s * dr[2]];
-                    let inv = 1.0 / mk;
                     for j in 0..3 {
                         a[j] += f[j] * inv;
                     }
