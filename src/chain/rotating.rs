@@ -24,11 +24,11 @@
 //! turning axes can take more steps at the same tolerance (measured in `validation/CHAIN.md`, "Speed").
 
 use super::forces::{ChainModel, Reference};
-use std::cell::RefCell;
 use crate::solver::{
     integrate_implicit_with_pattern, Control, Events, ImplicitMethod, Outcome, Settings,
     SolverError, StepView,
 };
+use std::cell::RefCell;
 
 /// The change of coordinates z = R(t)^T y of a chain state of `n` points: the rotation by `omega t`
 /// about Z (rad/s, the reference orbit's rate, [`Reference::turning_rate`]; 0 for
@@ -107,7 +107,14 @@ impl Rotating {
     /// Jacobian-vector product in turning axes: (R^T J(t, R z) R - Omega [e_z x]) u.
     pub fn jvp(&self, model: &ChainModel<'_>, t: f64, z: &[f64], u: &[f64], out: &mut [f64]) {
         let len = z.len();
-        self.jvp_in(model, t, z, u, out, (&mut vec![0.0; len], &mut vec![0.0; len]));
+        self.jvp_in(
+            model,
+            t,
+            z,
+            u,
+            out,
+            (&mut vec![0.0; len], &mut vec![0.0; len]),
+        );
     }
 
     /// [`Self::jvp`] with R z and R u built in the two vectors of `scratch` (of the state's length),

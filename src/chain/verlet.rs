@@ -71,8 +71,9 @@ pub fn omega_bound(model: &ChainModel, t: f64, y: &[f64]) -> f64 {
 /// in the same order as in the one-shot form, so the bound is bitwise the same.
 struct OmegaBound {
     /// For each point k >= 2: ((kappa_{k-1} + kappa_k) / m_k, kappa_{k-1} / sqrt(m_{k-1} m_k),
-    /// kappa_k / sqrt(m_k m_{k+1}) or None for the last point), 1/s^2.
-    rows: Vec<(f64, f64, Option<f64>)>,
+    /// kappa_k / sqrt(m_k m_{k+1}), 0 for the last point), 1/s^2. Adding that 0 leaves the row (a
+    /// positive number) bitwise unchanged, so the last point needs no branch.
+    rows: Vec<[f64; 3]>,
 }
 
 impl OmegaBound {
@@ -87,11 +88,15 @@ impl OmegaBound {
             .map(|k| {
                 let prev = kappa(k - 1);
                 let next = if k + 1 < n { kappa(k) } else { 0.0 };
-                (
+                [
                     (prev + next) / m[k],
                     prev / (m[k - 1] * m[k]).sqrt(),
-                    (k + 1 < n).then(|| next / (m[k] * m[k + 1]).sqrt()),
-                )
+                    if k + 1 < n {
+                        next / (m[k] * m[k + 1]).sqrt()
+                    } else {
+                        0.0
+                    },
+                ]
             })
             .collect();
         Self { rows }
@@ -156,12 +161,8 @@ impl OmegaBound {
             top = top.max(row);
             prev = next;
         }
-        for &(own, left, right) in &self.rows {
-            let mut row = grav + own + left;
-            if let Some(right) = right {
-                row += right;
-            }
-            top = top.max(row);
+        for &[own, left, right] in &self.rows {
+            top = top.max(grav + own + left + right);
         }
         top.sqrt()
     }
@@ -423,7 +424,7 @@ where
             }
         }
         steps += 1;
-        if y1.iter().any(|v| !v.is_finite()) {
+        if !crate::solver::all_finite(&y1) {
             return Err(SolverError::NonFinite { t: t1, y: y1 });
         }
         let ctl = {
