@@ -523,7 +523,8 @@ where
 
 /// Whether every component of `y` is finite: the same answer as `y.iter().all(|v| v.is_finite())`,
 /// without the early exit, so that the compiler vectorizes it (the integrators check every step's
-/// state; the early-exit loop cost ~10 instructions per component, 15 % of a Verlet run at 31 points).
+/// state; the early-exit loop cost ~10 instructions per component, about a tenth of a Verlet run at 31
+/// points: validation/CHAIN.md, "Speed (issue 14)").
 pub(crate) fn all_finite(y: &[f64]) -> bool {
     y.iter().fold(true, |ok, v| ok & v.is_finite())
 }
