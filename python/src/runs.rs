@@ -426,7 +426,56 @@ pub fn run<'py>(
         ScenarioKind::Nominal => Bound::new(py, nominal(py, &s)?)?.into_any(),
         ScenarioKind::Chain => Bound::new(py, chain(py, &s, progress, false)?)?.into_any(),
         ScenarioKind::VeCurves => ve_curves(py, &s)?.into_any(),
+        ScenarioKind::Mission => mission(py, &s)?,
     })
+}
+
+/// A mission (`kind = "mission"`), as `tether-deploy run` flies it: a dict with `phases` (one dict per
+/// phase: name, start and end time in s, whether its end event ended it, its design's parameters in SI,
+/// the largest length error against its program in m) and, with a `[release]`, `release` (the command
+/// line's `<name>_release.json` as a dict).
+fn mission<'py>(py: Python<'py>, s: &Bound<'_, Scenario>) -> PyResult<Bound<'py, PyAny>> {
+    let sc = &s.get().sc;
+    let text = detached(py, || -> Result<String, Failure> {
+        let ms = sc.mission()?;
+        let mr = ms
+            .mission
+            .fly(|_| {})
+            .map_err(|e| run_failure(format!("{}: {e}", sc.path)))?;
+        let phases: Vec<serde_json::Value> = mr
+            .phases
+            .iter()
+            .map(|p| {
+                let design: serde_json::Map<String, serde_json::Value> = p
+                    .design
+                    .iter()
+                    .map(|(n, v)| (n.to_string(), serde_json::json!(v)))
+                    .collect();
+                serde_json::json!({
+                    "name": p.name, "t_start_s": p.t_start, "t_end_s": p.t_end,
+                    "ended_by_event": p.by_event, "design": design,
+                    "max_length_error_m": p.max_errors.0,
+                })
+            })
+            .collect();
+        let mut out = serde_json::json!({ "phases": phases });
+        if let Some(rs) = &ms.release {
+            let from = mr.phases.last().map_or(0, |p| p.samples.0);
+            let r = tether_deploy::app::mission::release_capsule(
+                &ms.mission.first.spec,
+                &mr.run,
+                from,
+                rs,
+            )
+            .map_err(|e| run_failure(format!("{}: release: {e}", sc.path)))?;
+            let rel: serde_json::Value =
+                serde_json::from_str(&tether_deploy::app::mission::release_json(&r))
+                    .map_err(|e| run_failure(e.to_string()))?;
+            out["release"] = rel;
+        }
+        Ok(out.to_string())
+    })?;
+    json_text_to_py(py, &text)
 }
 
 /// The v_e curves of Fig. 3 for a `ve_curves` scenario: label -> (L_km, v_e / m2), the unrounded doubles

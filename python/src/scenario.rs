@@ -23,6 +23,7 @@ fn validate(sc: &Sc) -> Result<(), ScenarioError> {
         ScenarioKind::Nominal => sc.nominal().map(|_| ()),
         ScenarioKind::Chain => sc.chain().map(|_| ()),
         ScenarioKind::VeCurves => sc.ve_curves().map(|_| ()),
+        ScenarioKind::Mission => sc.mission().map(|_| ()),
     }
 }
 
@@ -64,6 +65,7 @@ fn kind_name(k: ScenarioKind) -> &'static str {
         ScenarioKind::Nominal => "nominal",
         ScenarioKind::Chain => "chain",
         ScenarioKind::VeCurves => "ve_curves",
+        ScenarioKind::Mission => "mission",
     }
 }
 

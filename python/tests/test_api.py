@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import tether_deploy as td
-from conftest import CASES, small_chain_text
+from conftest import CASES, REPO, small_chain_text
 
 
 @pytest.fixture(scope="module")
@@ -130,3 +130,24 @@ def test_relay_tools():
 
 def test_code_version():
     assert td.code_version().startswith(td.__version__)
+
+
+def test_mission_matches_the_command_line(tmp_path, cli):
+    """A mission (kind = "mission", issue 16): the YES2-class file with 10 km segments; the phases and
+    the release as the command line writes them (`<name>_release.json`), number for number."""
+    import json
+
+    text = (REPO / "missions" / "yes2_class.toml").read_text()
+    assert "segment_km = 1.0" in text
+    p = tmp_path / "yes2_small.toml"
+    p.write_text(text.replace("segment_km = 1.0", "segment_km = 10.0"))
+    r = td.run(p)
+    assert [ph["name"] for ph in r["phases"]][1:] == [
+        "hold at 3.5 km",
+        "stage 2 (relay to 30 km)",
+        "brake lock and swing to the vertical",
+    ]
+    assert r["phases"][3]["ended_by_event"]
+    cli("run", p, "--out", tmp_path / "out")
+    assert json.loads((tmp_path / "out" / "yes2_small_release.json").read_text()) == r["release"]
+    assert r["release"]["flight_end"] == "Interface"
