@@ -380,15 +380,18 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
     s
 }
 
-/// A summary of the release for the terminal.
+/// A summary of the release (for the terminal and the report): the release state, the capsule's velocity
+/// relative to the centre of mass, its osculating perigee and apogee, the end of its flight (time,
+/// latitude, longitude, flight-path angle and speed relative to the air) and its energy ledger.
 pub fn release_text(r: &ReleaseResult) -> String {
     let f = &r.flight;
     let (lat, lon, _) = f.end_degrees();
     format!(
-        "  release at t = {:.0} s: theta = {:.2} deg (swing amplitude {:.2} deg), l = {:.1} m, altitude {:.1} km; \
-         velocity relative to the centre of mass {:.2} m/s along-track, {:.2} m/s radial\n  \
-         capsule: osculating perigee {:.1} km; {:?} after {:.0} s at latitude {:.3} deg, longitude {:.3} deg, \
-         flight-path angle {:.3} deg, speed {:.0} m/s relative to the air\n",
+        "  release at t = {:.0} s: theta = {:.3} deg (swing amplitude {:.2} deg), l = {:.1} m, altitude {:.1} km; \
+         capsule velocity relative to the centre of mass {:.2} m/s along-track, {:.2} m/s radial\n  \
+         capsule: osculating perigee {:.1} km, apogee {:.1} km; {:?} after {:.0} s at latitude {:.3} deg, \
+         longitude {:.3} deg (for the file's epoch), flight-path angle {:.3} deg and {:.0} m/s relative to the air; \
+         its energy ledger closes to {:.2e} J/kg of {:.3e} J/kg drag work\n",
         r.t,
         r.theta.to_degrees(),
         r.swing_amplitude.to_degrees(),
@@ -397,12 +400,15 @@ pub fn release_text(r: &ReleaseResult) -> String {
         r.dv_cm[1],
         r.dv_cm[0],
         f.release.perigee_altitude() * 1e-3,
+        f.release.apogee_altitude() * 1e-3,
         f.end,
         f.t_end - r.t,
         lat,
         lon,
         f.relative_flight_path_angle.to_degrees(),
-        f.relative_speed
+        f.relative_speed,
+        f.ledger_residual,
+        f.w_drag
     )
 }
 

@@ -34,8 +34,7 @@ use super::idx_l;
 use super::measures::{cm_orbital_axes, tether_angles};
 use super::simulate::ChainSpec;
 use super::simulate::{
-    fly_leg, initial_state, mode_for, start_time, ChainError, ChainRun, ChainState, Leg, Sample,
-    Separation,
+    fly_leg, mode_for, start_state, ChainError, ChainRun, ChainState, Leg, Sample,
 };
 use crate::control::feedback::Feedback;
 use crate::control::laws::{Law24, Relay27, TensionLaw};
@@ -341,7 +340,7 @@ impl Mission {
         spec.validate(self.l_max)
             .map_err(|e| chain_err(0, &name0)(e.into()))?;
         let sep = &first.separation;
-        let mut state = start(&spec, sep).map_err(chain_err(0, &name0))?;
+        let mut state = start_state(&spec, sep).map_err(chain_err(0, &name0))?;
         let fb = Feedback {
             program: &prog,
             p_l: spec.gains.0,
@@ -420,29 +419,6 @@ impl Mission {
             last_start,
         })
     }
-}
-
-/// The chain at the separation, ready for its first leg (the mode decided by the caller).
-fn start(spec: &ChainSpec, sep: &Separation) -> Result<ChainState, ChainError> {
-    crate::params::positive("separation.v0", sep.v0)?;
-    crate::params::positive("separation.l0", sep.l0)?;
-    let (chain, y) = initial_state(spec, sep);
-    let t = start_time(sep);
-    if t.partial_cmp(&spec.t_end) != Some(std::cmp::Ordering::Less) {
-        return Err(ParamError::new(
-            "t_end",
-            spec.t_end,
-            format!("must be after the start L0 / V0 = {t} s").as_str(),
-        )
-        .into());
-    }
-    Ok(ChainState {
-        chain,
-        y,
-        t,
-        mode: super::simulate::MechanismMode::Release,
-        w_insert: 0.0,
-    })
 }
 
 fn design_of(law: &dyn TensionLaw) -> Vec<(&'static str, f64)> {

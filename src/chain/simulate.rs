@@ -553,18 +553,7 @@ pub(super) fn simulate_inner(
     progress: impl FnMut(f64),
 ) -> Result<ChainRun, ChainError> {
     spec.validate(l_end)?;
-    crate::params::positive("separation.v0", sep.v0)?;
-    crate::params::positive("separation.l0", sep.l0)?;
-    let (chain, y) = initial_state(spec, sep);
-    let t = start_time(sep);
-    if t.partial_cmp(&spec.t_end) != Some(std::cmp::Ordering::Less) {
-        return Err(ParamError::new(
-            "t_end",
-            spec.t_end,
-            format!("must be after the start L0 / V0 = {t} s").as_str(),
-        )
-        .into());
-    }
+    let ChainState { chain, y, t, .. } = start_state(spec, sep)?;
     let floor = ctl
         .as_ref()
         .map_or(Floor::constant(spec.f_min), |c| c.floor());
@@ -599,6 +588,31 @@ pub(super) fn simulate_inner(
     };
     fly_leg(spec, feedback, ctl, &mut state, &leg, &mut run, progress)?;
     Ok(run)
+}
+
+/// The chain at the separation ([`initial_state`] at [`start_time`]), ready for its first leg: the
+/// separation checked (speed and distance > 0, the start before `spec.t_end`); mode `Release` (the
+/// caller decides the mode for its brake, [`mode_for`]), no insertion energy yet.
+pub fn start_state(spec: &ChainSpec, sep: &Separation) -> Result<ChainState, ChainError> {
+    crate::params::positive("separation.v0", sep.v0)?;
+    crate::params::positive("separation.l0", sep.l0)?;
+    let (chain, y) = initial_state(spec, sep);
+    let t = start_time(sep);
+    if t.partial_cmp(&spec.t_end) != Some(std::cmp::Ordering::Less) {
+        return Err(ParamError::new(
+            "t_end",
+            spec.t_end,
+            format!("must be after the start L0 / V0 = {t} s").as_str(),
+        )
+        .into());
+    }
+    Ok(ChainState {
+        chain,
+        y,
+        t,
+        mode: MechanismMode::Release,
+        w_insert: 0.0,
+    })
 }
 
 /// The state of a chain simulation between two legs ([`fly_leg`]): the chain, its state vector (as

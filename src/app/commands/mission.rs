@@ -1,6 +1,7 @@
 //! `run` on a mission scenario (`kind = "mission"`): fly the phases, release the capsule, write the
 //! outputs and return the summary a user reads.
 
+use super::studies::figure;
 use super::AnyError;
 use crate::app::io::FileSet;
 use crate::app::mission::{
@@ -53,18 +54,6 @@ pub fn run_command(sc: &Scenario, dir: &Path, files: &mut FileSet) -> Result<Str
         }
     }
     Ok(text)
-}
-
-/// Stage a figure drawn by `draw` at a temporary path.
-fn figure(
-    files: &mut FileSet,
-    path: &Path,
-    draw: impl FnOnce(&Path) -> Result<(), crate::app::plot::PlotError>,
-) -> Result<(), AnyError> {
-    files.add_with(path, |tmp| -> Result<(), AnyError> {
-        draw(tmp)?;
-        Ok(())
-    })
 }
 
 /// The missions section of `validation/REPORT.md` (`reproduce`): every mission scenario of the folder
@@ -172,32 +161,7 @@ pub fn reproduce_section(
             cpu
         );
         if let Some(r) = &release {
-            let f = &r.flight;
-            let (lat, lon, _) = f.end_degrees();
-            let _ = writeln!(
-                md,
-                "Release at t = {:.0} s, theta = {:.3} deg, l = {:.1} m, altitude {:.1} km; capsule velocity relative to the \
-                 centre of mass {:.2} m/s along-track, {:.2} m/s radial; osculating perigee {:.1} km, apogee {:.1} km; \
-                 {:?} after {:.0} s at latitude {:.3} deg, longitude {:.3} deg (epoch of the file), flight-path angle \
-                 {:.3} deg and {:.0} m/s relative to the air; the capsule's energy ledger closes to {:.2e} J/kg of \
-                 {:.3e} J/kg drag work.\n",
-                r.t,
-                r.theta.to_degrees(),
-                r.length,
-                r.altitude * 1e-3,
-                r.dv_cm[1],
-                r.dv_cm[0],
-                f.release.perigee_altitude() * 1e-3,
-                f.release.apogee_altitude() * 1e-3,
-                f.end,
-                f.t_end - r.t,
-                lat,
-                lon,
-                f.relative_flight_path_angle.to_degrees(),
-                f.relative_speed,
-                f.ledger_residual,
-                f.w_drag
-            );
+            let _ = writeln!(md, "{}\n", release_text(r).trim_end());
             let f_cap = dir.join(format!("{name}_capsule.png"));
             figure(files, &f_cap, |p| capsule_flight(short, r, p))?;
             let _ = writeln!(md, "Figures: `figures/missions/{name}_history.png`, `{name}_swing.png`, `{name}_capsule.png`{}.\n",

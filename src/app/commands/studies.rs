@@ -50,7 +50,7 @@ fn write(files: &mut FileSet, path: &Path, text: &str) -> Result<(), AnyError> {
 }
 
 /// Stage a figure drawn by `draw` at a temporary path.
-fn figure(
+pub(crate) fn figure(
     files: &mut FileSet,
     path: &Path,
     draw: impl FnOnce(&Path) -> Result<(), crate::app::plot::PlotError>,
