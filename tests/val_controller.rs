@@ -78,12 +78,7 @@ fn short_run(
     let mut spec = case.spec.clone();
     spec.t_end = prog.t_start() + t_len;
     spec.method = method;
-    let fb = Feedback {
-        program: &prog,
-        p_l: spec.gains.0,
-        p_v: spec.gains.1,
-        rho: spec.sys.rho(),
-    };
+    let fb = Feedback::new(&prog, spec.gains.0, spec.gains.1, spec.sys.rho());
     let l_end = case.deployment.l_end;
     let (run, log) = match ctl {
         None => (
@@ -489,12 +484,7 @@ fn val_controller_no_step_crosses_an_instant() {
         let mut spec = case.spec.clone();
         spec.t_end = prog.t_start() + 100.0;
         spec.method = method;
-        let fb = Feedback {
-            program: &prog,
-            p_l: spec.gains.0,
-            p_v: spec.gains.1,
-            rho: spec.sys.rho(),
-        };
+        let fb = Feedback::new(&prog, spec.gains.0, spec.gains.1, spec.sys.rho());
         let mut ends = Vec::new();
         let (_, log) = simulate_sampled(
             &spec,

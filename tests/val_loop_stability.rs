@@ -109,12 +109,7 @@ fn val_loop_boundary_predicted_vs_simulated() {
     let prog = case.deployment.program().unwrap();
     let mut spec = case.spec.clone();
     spec.t_end = prog.t_start() + 300.0;
-    let fb = Feedback {
-        program: &prog,
-        p_l: spec.gains.0,
-        p_v: spec.gains.1,
-        rho: spec.sys.rho(),
-    };
+    let fb = Feedback::new(&prog, spec.gains.0, spec.gains.1, spec.sys.rho());
     let t0 = prog.t_start();
     let sim = |ts: f64| {
         let ctl = ControllerSpec::sampled_only(ts, spec.f_min);

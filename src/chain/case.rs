@@ -91,12 +91,7 @@ impl ChainCase {
         let prog = self.deployment.program()?;
         let mut spec = spec.clone();
         spec.t_end = prog.t_end() + self.t_extra;
-        let fb = Feedback {
-            program: &prog,
-            p_l: spec.gains.0,
-            p_v: spec.gains.1,
-            rho: spec.sys.rho(),
-        };
+        let fb = Feedback::new(&prog, spec.gains.0, spec.gains.1, spec.sys.rho());
         let t_end = spec.t_end;
         let l_end = self.deployment.l_end;
         let (run, log) = match controller {

@@ -342,12 +342,7 @@ impl Mission {
             .map_err(|e| chain_err(0, &name0)(e.into()))?;
         let sep = &first.separation;
         let mut state = start(&spec, sep).map_err(chain_err(0, &name0))?;
-        let fb = Feedback {
-            program: &prog,
-            p_l: spec.gains.0,
-            p_v: spec.gains.1,
-            rho: spec.sys.rho(),
-        };
+        let fb = Feedback::new(&prog, spec.gains.0, spec.gains.1, spec.sys.rho());
         state.mode = mode_for(
             state.mode,
             fb.force(state.t, state.y[idx_l(2)], state.y[idx_l(2) + 1]),
@@ -573,12 +568,9 @@ pub fn fly_phase(
         ),
         None => None,
     };
-    let fb = program.as_ref().map(|p| Feedback {
-        program: p,
-        p_l: spec.gains.0,
-        p_v: spec.gains.1,
-        rho: spec.sys.rho(),
-    });
+    let fb = program
+        .as_ref()
+        .map(|p| Feedback::new(p, spec.gains.0, spec.gains.1, spec.sys.rho()));
     let constant = match ph.law {
         PhaseLaw::Constant { force } => ConstantBrake(force),
         _ => ConstantBrake(0.0),

@@ -1,6 +1,7 @@
 //! The feedback law (23) of the braking mechanism, driven by a nominal program.
 
-use crate::control::program::NominalProgram;
+use crate::control::program::{NominalProgram, ProgramPoint};
+use std::cell::Cell;
 
 /// The feedback law (23) as the brake force of the mechanism, eq. (23) with the nominal program of the
 /// same scenario (N):
@@ -13,6 +14,14 @@ use crate::control::program::NominalProgram;
 /// and the brake force, F_n = F + rho V^2/2 (`validation/NOMINAL.md`, section 1); the paper's (23) writes
 /// F_n, which is the same law when rho V^2/2 is negligible. After the program's end its final length and
 /// tension hold and its rate is 0.
+///
+/// Built with [`Feedback::new`]. It keeps the last program point it looked up (a one-entry memo keyed on
+/// the time's bits): an integrator step evaluates the law and the tracked nominal several times at the
+/// same instant (the brake force of the step, the root functions, the observer), and the program lookup
+/// (a search, a Hermite interpolation and the law's tension) is then done once. The memo returns the very
+/// point [`NominalProgram::at`] returns for that time, so the results are bitwise the same. It is a
+/// [`Cell`]: a `Feedback` belongs to one run on one thread (it is not `Sync`); parallel studies build
+/// one per run.
 pub struct Feedback<'p, 'a> {
     /// The nominal program.
     pub program: &'p NominalProgram<'a>,
@@ -22,12 +31,40 @@ pub struct Feedback<'p, 'a> {
     pub p_v: f64,
     /// Linear density of the tether, kg/m.
     pub rho: f64,
+    /// The last lookup: the bits of its time and the program's point there.
+    memo: Cell<Option<(u64, ProgramPoint)>>,
 }
 
-impl Feedback<'_, '_> {
+impl<'p, 'a> Feedback<'p, 'a> {
+    /// The law (23) following `program`, with the length gain `p_l` (N/m), the rate gain `p_v` (N s/m)
+    /// and the tether's linear density `rho` (kg/m).
+    pub fn new(program: &'p NominalProgram<'a>, p_l: f64, p_v: f64, rho: f64) -> Self {
+        Self {
+            program,
+            p_l,
+            p_v,
+            rho,
+            memo: Cell::new(None),
+        }
+    }
+
+    /// The program's point at `t` ([`NominalProgram::at`]), from the memo when `t` is the last time
+    /// looked up (compared bit for bit).
+    fn point(&self, t: f64) -> ProgramPoint {
+        let bits = t.to_bits();
+        if let Some((b, p)) = self.memo.get() {
+            if b == bits {
+                return p;
+            }
+        }
+        let p = self.program.at(t);
+        self.memo.set(Some((bits, p)));
+        p
+    }
+
     /// The brake force F (N) at time `t` (s) for the released length `l` (m) and rate `v_l` (m/s).
     pub fn force(&self, t: f64, l: f64, v_l: f64) -> f64 {
-        let p = self.program.at(t);
+        let p = self.point(t);
         let vn = if t >= self.program.t_end() {
             0.0
         } else {
@@ -49,7 +86,7 @@ impl Feedback<'_, '_> {
     /// the chain's rate is continuous there, so an error measured against the post-end 0 would only
     /// show the reference's jump (V(t_end) ~ 0.01 m/s for law 24), not a tracking error.
     pub fn nominal(&self, t: f64) -> (f64, f64) {
-        let p = self.program.at(t);
+        let p = self.point(t);
         if t > self.program.t_end() {
             (p.l(), 0.0)
         } else {

@@ -130,12 +130,8 @@ pub fn history(base: &ChainCase, ctl: &ControllerSpec, t_len: f64) -> Result<His
     let prog = base.deployment.program().map_err(|e| e.to_string())?;
     let mut spec = base.spec.clone();
     spec.t_end = prog.t_start() + t_len;
-    let fb = crate::control::feedback::Feedback {
-        program: &prog,
-        p_l: spec.gains.0,
-        p_v: spec.gains.1,
-        rho: spec.sys.rho(),
-    };
+    let fb =
+        crate::control::feedback::Feedback::new(&prog, spec.gains.0, spec.gains.1, spec.sys.rho());
     let (_, log) = crate::chain::controller::simulate_sampled(
         &spec,
         &fb,
@@ -194,12 +190,8 @@ pub fn boundary_check(
     let prog = case.deployment.program().map_err(|e| e.to_string())?;
     let mut spec = case.spec.clone();
     spec.t_end = prog.t_start() + 300.0;
-    let fb = crate::control::feedback::Feedback {
-        program: &prog,
-        p_l: spec.gains.0,
-        p_v: spec.gains.1,
-        rho: spec.sys.rho(),
-    };
+    let fb =
+        crate::control::feedback::Feedback::new(&prog, spec.gains.0, spec.gains.1, spec.sys.rho());
     let t0 = prog.t_start();
     let sim = |x: f64| -> Result<(f64, f64), String> {
         let (run, log) = crate::chain::controller::simulate_sampled(
