@@ -21,7 +21,16 @@ pub fn run_with_progress(case: &ChainCase) -> Result<(NominalProgram<'_>, ChainR
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let res = case.run(|t, t_end| bar.set_position((1000.0 * t / t_end) as u64));
+    // the bar moves in permille: set it only when that changes (the callback runs after every step, and
+    // `set_position` was 1.5-3 % of a Verlet run)
+    let mut shown = u64::MAX;
+    let res = case.run(|t, t_end| {
+        let pos = (1000.0 * t / t_end) as u64;
+        if pos != shown {
+            shown = pos;
+            bar.set_position(pos);
+        }
+    });
     bar.finish_and_clear();
     res
 }
