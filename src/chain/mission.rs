@@ -182,7 +182,7 @@ pub enum MissionError {
         name: String,
         /// Why.
         #[source]
-        source: NominalError,
+        source: Box<NominalError>,
     },
     /// The relay boundary-value problem of a phase has no solution.
     #[error("phase {index} ({name}): relay design: {source}")]
@@ -193,7 +193,7 @@ pub enum MissionError {
         name: String,
         /// Why.
         #[source]
-        source: RelayError,
+        source: Box<RelayError>,
     },
     /// A phase's parameters are out of range.
     #[error("phase {index} ({name}): {source}")]
@@ -215,7 +215,7 @@ pub enum MissionError {
         name: String,
         /// Why.
         #[source]
-        source: ChainError,
+        source: Box<ChainError>,
     },
     /// A phase's end event did not come within its longest duration.
     #[error(
@@ -324,7 +324,7 @@ impl Mission {
             move |source: ChainError| MissionError::Chain {
                 index,
                 name: name.clone(),
-                source,
+                source: Box::new(source),
             }
         };
         let prog = first
@@ -333,7 +333,7 @@ impl Mission {
             .map_err(|source| MissionError::Program {
                 index: 0,
                 name: name0.clone(),
-                source,
+                source: Box::new(source),
             })?;
         let mut spec = first.spec.clone();
         spec.t_end = prog.t_end() + first.t_extra;
@@ -341,12 +341,7 @@ impl Mission {
             .map_err(|e| chain_err(0, &name0)(e.into()))?;
         let sep = &first.separation;
         let mut state = start_state(&spec, sep).map_err(chain_err(0, &name0))?;
-        let fb = Feedback {
-            program: &prog,
-            p_l: spec.gains.0,
-            p_v: spec.gains.1,
-            rho: spec.sys.rho(),
-        };
+        let fb = Feedback::new(&prog, spec.gains.0, spec.gains.1, spec.sys.rho());
         state.mode = mode_for(
             state.mode,
             fb.force(state.t, state.y[idx_l(2)], state.y[idx_l(2) + 1]),
@@ -491,7 +486,7 @@ pub fn fly_phase(
             let relay_err = |source| MissionError::Relay {
                 index,
                 name: name.clone(),
-                source,
+                source: Box::new(source),
             };
             let (f_min, sol) = match angle {
                 None => (*f_min, problem.solve_t_n(*f_max).map_err(relay_err)?),
@@ -544,17 +539,14 @@ pub fn fly_phase(
             .map_err(|source| MissionError::Program {
                 index,
                 name: name.clone(),
-                source,
+                source: Box::new(source),
             })?,
         ),
         None => None,
     };
-    let fb = program.as_ref().map(|p| Feedback {
-        program: p,
-        p_l: spec.gains.0,
-        p_v: spec.gains.1,
-        rho: spec.sys.rho(),
-    });
+    let fb = program
+        .as_ref()
+        .map(|p| Feedback::new(p, spec.gains.0, spec.gains.1, spec.sys.rho()));
     let constant = match ph.law {
         PhaseLaw::Constant { force } => ConstantBrake(force),
         _ => ConstantBrake(0.0),
@@ -636,7 +628,7 @@ pub fn fly_phase(
     .map_err(|source| MissionError::Chain {
         index,
         name: name.clone(),
-        source,
+        source: Box::new(source),
     })?;
     if stop_value.is_some() && !by_event {
         let s1 = last_sample(run);

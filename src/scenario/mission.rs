@@ -416,7 +416,7 @@ impl Scenario {
             if let Some(v) = v {
                 if !allowed.contains(&name) {
                     return Err(ParamError::new(
-                        &k(name),
+                        k(name),
                         v,
                         format!(
                             "does not apply to law = \"{}\" (its keys: {})",
@@ -557,7 +557,7 @@ impl Scenario {
                 },
                 "end_extra_s" => {
                     return Err(ParamError::new(
-                        &k(n),
+                        k(n),
                         *v,
                         "applies to the program laws (law24, relay27) only",
                     ))
@@ -581,7 +581,7 @@ impl Scenario {
             },
             [(a, _), (b, vb), ..] => {
                 return Err(ParamError::new(
-                    &k(b),
+                    k(b),
                     *vb,
                     format!("a phase has one end: {} and {} are both given", k(a), k(b)).as_str(),
                 ))
