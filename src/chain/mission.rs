@@ -380,7 +380,7 @@ impl Mission {
             t_start: t0,
             t_end: state.t,
             start: start0,
-            design: design_of(first.deployment.law.as_ref()),
+            design: first.deployment.law.parameters(),
             program_end: Some(prog.t_end()),
             by_event: false,
             samples: (0, run.samples.len()),
@@ -416,10 +416,6 @@ impl Mission {
     }
 }
 
-fn design_of(law: &dyn TensionLaw) -> Vec<(&'static str, f64)> {
-    law.parameters()
-}
-
 /// The last sample of a run as the state a new phase starts from.
 fn last_sample(run: &ChainRun) -> &Sample {
     run.samples.last().expect("a flown leg ends with a sample")
@@ -450,6 +446,11 @@ pub fn fly_phase(
     let t_start = state.t;
     let first_sample = run.samples.len();
     let start = nominal_state(last_sample(run));
+    // the relay's problem and program start at rest at worst (a hold leaves V_l = 0, never below)
+    let mut s0 = start;
+    if matches!(ph.law, PhaseLaw::Relay27 { .. }) {
+        s0.l_dot = s0.l_dot.max(0.0);
+    }
     let t_limit = t_start + ph.t_max;
     // the designed program, if the law has one
     let law_box: Option<Box<dyn TensionLaw>> = match &ph.law {
@@ -478,8 +479,6 @@ pub fn fly_phase(
             l_end,
             angle,
         } => {
-            let mut s0 = start;
-            s0.l_dot = s0.l_dot.max(0.0);
             let problem =
                 RelayProblem::from_state(*model, s0, t_start, *f_min, *l_end, t_limit, rtol)
                     .map_err(verr)?;
@@ -519,10 +518,6 @@ pub fn fly_phase(
         },
         _ => StopCondition::RateZero,
     };
-    let mut s0 = start;
-    if matches!(ph.law, PhaseLaw::Relay27 { .. }) {
-        s0.l_dot = s0.l_dot.max(0.0);
-    }
     let program = match &law_box {
         Some(law) => Some(
             NominalProgram::build(
@@ -586,7 +581,8 @@ pub fn fly_phase(
             _ => 1.0,
         }
     };
-    // the watched quantity at the start must not sit on its value (no crossing could be seen)
+    // the mechanism's mode for this phase's brake at its start (a jump of the brake force is no crossing
+    // the events could see)
     let floor = Floor::constant(spec.f_min);
     {
         let il = idx_l(state.chain.n());

@@ -314,7 +314,6 @@ impl Scenario {
         let mut phases = Vec::new();
         let mut l_max = law_l_end;
         for (i, p) in self.file.phase.iter().enumerate() {
-            let key = |k: &str| format!("phase[{i}].{k}");
             let phase = self.phase(i, p).map_err(&ve)?;
             match &phase.law {
                 PhaseLaw::Law24 { l_end, .. } | PhaseLaw::Relay27 { l_end, .. } => {
@@ -325,7 +324,6 @@ impl Scenario {
             if let PhaseEnd::Length(l) = phase.end {
                 l_max = l_max.max(l);
             }
-            let _ = key;
             phases.push(phase);
         }
         let chain = self.chain_to(Some(l_max))?;

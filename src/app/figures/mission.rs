@@ -53,9 +53,8 @@ pub fn mission_history(
                         .width(2),
                 );
             }
-            if let (Some(r), Some(s)) = (release, mr.run.samples.last()) {
+            if let (true, Some(s)) = (release.is_some(), mr.run.samples.last()) {
                 f = f.marker(s.t / 3600.0, pick(s, r_eq), "release");
-                let _ = r;
             }
             f
         })
