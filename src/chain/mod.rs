@@ -11,6 +11,8 @@
 //! - [`environment`]: J2, atmospheric drag on the segments and the bodies, the air density;
 //! - [`controller`]: the sampled controller of `control::sampled` as the brake (zero-order hold, delay,
 //!   measured values, actuator limits), integrated without stepping across its instants;
+//! - [`release`], [`tether_flight`]: after a cut, the free flight of a released body alone, or of the
+//!   end body with the tether beyond the cut, to the re-entry interface;
 //! - [`case`]: a whole chain case (program + chain + separation) as typed values, and its run;
 //! - [`measures`]: the paper's error measures of a run against its program.
 //!
@@ -38,6 +40,7 @@ pub mod release;
 pub mod rosenbrock;
 pub mod rotating;
 pub mod simulate;
+pub mod tether_flight;
 pub mod verlet;
 
 use crate::params::ParamError;
