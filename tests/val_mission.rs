@@ -5,7 +5,7 @@
 //! bit; bad phases are refused naming the key. None of the parameter sets is a paper case or the
 //! YES2-class case.
 
-use tether_deploy::app::mission::{release_capsule, release_sweep};
+use tether_deploy::app::mission::{cut_tether, release_capsule, release_sweep};
 use tether_deploy::chain::mission::sample_angle;
 use tether_deploy::chain::simulate::MechanismMode;
 use tether_deploy::design::relay::RelayProblem;
@@ -279,6 +279,95 @@ sweep_angles_deg = [0.0]
     assert_eq!(s.flight.r_end, r.flight.r_end);
     // the capsule hanging below the centre of mass moves slower than it: dv along-track < 0
     assert!(r.dv_cm[1] < 0.0);
+}
+
+/// The tether cut of `[release.tether_cut]` from a flown mission. Cut at the deployer (the default)
+/// the piece keeps every formed section: (n - 2) segments of 500 m, with their masses. Cut in the last
+/// link with nothing kept and the capsule's mass and C_d A, the piece is the capsule alone and flies
+/// as `release_capsule`'s free body from the same state (`chain::tether_flight` against
+/// `chain::release`: other coordinates, another code): the flight ends at the first perigee (the
+/// release at 800 km misses the interface), where the radius is stationary, so the end radii agree to
+/// the global error, 100 rtol r at rtol 1e-10 (0.7 m), and the end times to that error over the
+/// radial speed's rate there (measured 3e-6 s; bound 1 s, as the perigee time is a root of
+/// r . v whose rate e mu / r_p is small for the nearly circular orbit).
+#[test]
+fn tether_cut_keeps_the_formed_tether_and_of_nothing_flies_as_the_capsule() {
+    let rel = |cut: &str| {
+        format!(
+            r#"
+[release]
+mass_kg = 3.0
+CdA_m2 = 0.1
+interface_altitude_km = 120.0
+t_max_s = 20000.0
+epoch_utc = "2030-03-20T12:00:00"
+[release.tether_cut]
+{cut}
+"#
+        )
+    };
+    let text = mission_text("mission", PHASES, "") + &rel("CdA_m2 = 0.2");
+    let ms = load(&text).mission().unwrap();
+    let mr = ms.mission.fly(|_| {}).unwrap();
+    let rs = ms.release.as_ref().unwrap();
+    let spec = &ms.mission.first.spec;
+    let whole = cut_tether(spec, &mr, rs, rs.tether_cut.as_ref().unwrap()).unwrap();
+    let n = mr.end.chain.n();
+    assert_eq!(whole.points, (n, 1));
+    assert_eq!(whole.kept, 500.0 * (n - 2) as f64);
+    assert_eq!(whole.body_mass, 8.0 - 3.0);
+    let m_formed: f64 = mr.end.chain.masses[1..n - 1].iter().sum();
+    assert_eq!(whole.tether_mass, m_formed);
+    assert!(whole.flight.ledger_residual < 1e-6 * whole.flight.energy0.abs());
+    let text = mission_text("mission", PHASES, "")
+        + &rel("kept_km = 0.0\nbody_mass_kg = 3.0\nCdA_m2 = 0.1\nrtol = 1e-10");
+    let ms = load(&text).mission().unwrap();
+    let rs = ms.release.as_ref().unwrap();
+    let alone = cut_tether(spec, &mr, rs, rs.tether_cut.as_ref().unwrap()).unwrap();
+    assert_eq!(alone.points, (n, n - 1));
+    let from = mr.phases.last().unwrap().samples.0;
+    let cap = release_capsule(spec, &mr.run, from, rs).unwrap();
+    let radius = |r: [f64; 3]| (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+    let dr = (radius(alone.flight.body_end.0) - radius(cap.flight.r_end)).abs();
+    let dt = (alone.flight.t_end - cap.flight.t_end).abs();
+    println!("of nothing: end radius differs by {dr:.3e} m, end time by {dt:.3e} s");
+    assert_eq!(alone.flight.end, cap.flight.end);
+    assert!(dr < 100.0 * 1e-10 * radius(cap.flight.r_end), "{dr}");
+    assert!(dt < 1.0, "{dt}");
+}
+
+/// Bad `[release.tether_cut]` keys are refused naming the key as written, with its unit and range: a
+/// negative kept length, an end body heavier than body 2, a default end body of no mass (the capsule
+/// is all of body 2), a misspelt key.
+#[test]
+fn bad_tether_cut_keys_are_refused() {
+    let case = |mass: f64, cut: &str| -> String {
+        let rel = format!(
+            "[release]\nmass_kg = {mass}\nCdA_m2 = 0.1\nt_max_s = 1000.0\nepoch_utc = \"2030-03-20T12:00:00\"\n[release.tether_cut]\n{cut}\n"
+        );
+        match load(&(mission_text("mission", PHASES, "") + &rel)).mission() {
+            Err(e) => e.to_string(),
+            Ok(_) => "accepted".to_string(),
+        }
+    };
+    let neg = case(3.0, "kept_km = -1.0\nCdA_m2 = 0.1");
+    assert!(neg.contains("release.tether_cut.kept_km"), "{neg}");
+    let heavy = case(3.0, "body_mass_kg = 9.0\nCdA_m2 = 0.1");
+    assert!(heavy.contains("release.tether_cut.body_mass_kg"), "{heavy}");
+    let none = case(8.0, "CdA_m2 = 0.1");
+    assert!(
+        none.contains("body_mass_kg") && none.contains("give body_mass_kg"),
+        "{none}"
+    );
+    let typo = match Scenario::parse(
+        "m.toml",
+        &(mission_text("mission", PHASES, "")
+            + "[release]\nmass_kg = 3.0\nCdA_m2 = 0.1\nt_max_s = 1000.0\nepoch_utc = \"2030-03-20T12:00:00\"\n[release.tether_cut]\nCdA = 0.1\n"),
+    ) {
+        Err(e) => e.to_string(),
+        Ok(_) => "accepted".to_string(),
+    };
+    assert!(typo.contains("CdA"), "{typo}");
 }
 
 /// Bad phases: a key of another law, two ends, a missing end, a missing key, a relay without F_min,

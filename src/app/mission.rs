@@ -6,10 +6,13 @@ use super::io::{FileSet, WriteError};
 use crate::chain::measures::{tether_angles, to_orbital};
 use crate::chain::mission::{fly_phase, sample_angle, MissionError, MissionRun, Phase, PhaseEnd};
 use crate::chain::release::{
-    gmst, julian_date, propagate, EarthFrame, Flight, FreeBody, ReleaseError, Stop,
+    gmst, julian_date, propagate, EarthFrame, Flight, FreeBody, ReleaseError, Stop, TrackPoint,
 };
 use crate::chain::simulate::{ChainRun, ChainSpec, Sample};
-use crate::scenario::mission::{MissionQuantity, MissionScenario, ReleaseSpec};
+use crate::chain::tether_flight::{
+    cut_piece, link_for_kept_length, propagate_piece, FreePiece, PieceFlight,
+};
+use crate::scenario::mission::{MissionQuantity, MissionScenario, ReleaseSpec, TetherCutSpec};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -202,6 +205,156 @@ pub struct SweepPoint {
     pub release: ReleaseResult,
 }
 
+/// The model frame in the Earth for the release's orbit and epoch.
+fn earth_frame(rs: &ReleaseSpec) -> Result<EarthFrame, ReleaseError> {
+    let (y, mo, d, h, mi, se) = rs.epoch;
+    Ok(EarthFrame::new(
+        rs.inclination,
+        rs.node,
+        rs.u0,
+        gmst(julian_date(y, mo, d, h, mi, se)?),
+    )?)
+}
+
+/// The tether cut at the end of a mission ([`TetherCutSpec`]): where it fell and the flight of the end
+/// body with the tether beyond the cut.
+#[derive(Debug, Clone)]
+pub struct TetherCutResult {
+    /// Time of the cut, s.
+    pub t: f64,
+    /// Points of the chain at the cut, and the index of the first freed one (the cut is in the link
+    /// before it).
+    pub points: (usize, usize),
+    /// Rest length of the tether kept with the end body, m.
+    pub kept: f64,
+    /// Mass of that tether, kg.
+    pub tether_mass: f64,
+    /// Mass of the end body, kg.
+    pub body_mass: f64,
+    /// The flight.
+    pub flight: PieceFlight,
+}
+
+/// The tether of the mission's end state `mr.end` cut as `tc` says (at the link whose kept length is
+/// nearest to `tc.kept`; the end body's mass replaced by `tc.body_mass`), the piece flown with the
+/// interface, time limit and epoch of `rs` in the environment of `spec` (`chain::tether_flight`).
+pub fn cut_tether(
+    spec: &ChainSpec,
+    mr: &MissionRun,
+    rs: &ReleaseSpec,
+    tc: &TetherCutSpec,
+) -> Result<TetherCutResult, ReleaseError> {
+    let frame = earth_frame(rs)?;
+    let end = &mr.end;
+    let chain = &end.chain;
+    let n = chain.n();
+    let (j, kept) = link_for_kept_length(chain, tc.kept.unwrap_or(f64::INFINITY));
+    let reference = spec.reference();
+    let mut cut = cut_piece(chain, j, |k| end.absolute(&reference, k))?;
+    let tether_mass = cut.masses[..cut.masses.len() - 1].iter().sum();
+    if let Some(m) = cut.masses.last_mut() {
+        *m = tc.body_mass;
+    }
+    let piece = FreePiece {
+        mu: spec.params.mu,
+        env: spec.params.env,
+        stiffness: spec.params.stiffness,
+        damping: spec.params.damping,
+        masses: cut.masses,
+        rest: cut.rest,
+        end_cda: tc.cda,
+    };
+    let flight = propagate_piece(
+        &piece,
+        &frame,
+        end.t,
+        &cut.r,
+        &cut.v,
+        &Stop {
+            interface_altitude: rs.interface_altitude,
+            t_max: end.t + rs.t_max,
+            at_perigee: true,
+        },
+        tc.rtol,
+    )?;
+    Ok(TetherCutResult {
+        t: end.t,
+        points: (n, j),
+        kept,
+        tether_mass,
+        body_mass: tc.body_mass,
+        flight,
+    })
+}
+
+/// The tether cut as JSON text.
+pub fn tether_cut_json(c: &TetherCutResult) -> String {
+    let f = &c.flight;
+    let (lat, lon) = f.body_geodetic.degrees();
+    let v = serde_json::json!({
+        "cut_time_s": c.t,
+        "points_at_cut": c.points.0,
+        "first_freed_point": c.points.1,
+        "tether_kept_m": c.kept,
+        "tether_mass_kg": c.tether_mass,
+        "end_body_mass_kg": c.body_mass,
+        "end_body_osculating_at_cut": {
+            "perigee_altitude_m": f.body_release.perigee_altitude(),
+            "apogee_altitude_m": f.body_release.apogee_altitude(),
+        },
+        "centre_of_mass_osculating_at_cut": {
+            "perigee_altitude_m": f.cm_release.perigee_altitude(),
+            "apogee_altitude_m": f.cm_release.apogee_altitude(),
+        },
+        "flight_end": format!("{:?}", f.end),
+        "flight_duration_s": f.t_end - c.t,
+        "end_latitude_deg": lat, "end_longitude_deg": lon, "end_altitude_m": f.body_geodetic.altitude,
+        "end_relative_flight_path_angle_deg": f.relative_flight_path_angle.to_degrees(),
+        "end_relative_speed_m_per_s": f.relative_speed,
+        "end_tether_altitudes_m": [f.altitude_span_end.0, f.altitude_span_end.1],
+        "end_span_m": f.span_end,
+        "max_tension_N": f.max_tension,
+        "drag_work_J": f.w_drag,
+        "damping_work_J": f.w_damp,
+        "ledger_residual_J": f.ledger_residual,
+        "steps": f.steps,
+    });
+    serde_json::to_string_pretty(&v).unwrap_or_else(|_| "{}".into()) + "\n"
+}
+
+/// A summary of the tether cut (terminal and report).
+pub fn tether_cut_text(c: &TetherCutResult) -> String {
+    let f = &c.flight;
+    let (lat, lon) = f.body_geodetic.degrees();
+    format!(
+        "  tether cut instead, at t = {:.0} s: the link before point {} of {} cut, {:.1} km of tether ({:.2} kg) kept with \
+         the {:.1} kg end body; osculating perigee at the cut {:.1} km (end body), {:.1} km (centre of mass of the piece)\n  \
+         end body with the tether: {:?} after {:.0} s at latitude {:.3} deg, longitude {:.3} deg, flight-path angle {:.3} deg \
+         and {:.0} m/s relative to the air; the tether between {:.1} and {:.1} km altitude, its ends {:.1} km apart; \
+         largest tension {:.3} N; drag work {:.3e} J; its energy ledger closes to {:.2e} J\n",
+        c.t,
+        c.points.1,
+        c.points.0,
+        c.kept * 1e-3,
+        c.tether_mass,
+        c.body_mass,
+        f.body_release.perigee_altitude() * 1e-3,
+        f.cm_release.perigee_altitude() * 1e-3,
+        f.end,
+        f.t_end - c.t,
+        lat,
+        lon,
+        f.relative_flight_path_angle.to_degrees(),
+        f.relative_speed,
+        f.altitude_span_end.0 * 1e-3,
+        f.altitude_span_end.1 * 1e-3,
+        f.span_end * 1e-3,
+        f.max_tension,
+        f.w_drag,
+        f.ledger_residual
+    )
+}
+
 /// The capsule released from body 2 of the last sample of `run` (its samples from `from` on are the
 /// last phase's, whose largest |theta| is the swing amplitude), flown with `rs` in the environment of
 /// `spec`.
@@ -212,13 +365,7 @@ pub fn release_capsule(
     rs: &ReleaseSpec,
 ) -> Result<ReleaseResult, ReleaseError> {
     let s = run.samples.last().expect("a mission ends with a sample");
-    let (y, mo, d, h, mi, se) = rs.epoch;
-    let frame = EarthFrame::new(
-        rs.inclination,
-        rs.node,
-        rs.u0,
-        gmst(julian_date(y, mo, d, h, mi, se)?),
-    )?;
+    let frame = earth_frame(rs)?;
     let body = FreeBody {
         mu: spec.params.mu,
         env: spec.params.env,
@@ -339,14 +486,14 @@ pub fn release_json(r: &ReleaseResult) -> String {
     serde_json::to_string_pretty(&v).unwrap_or_else(|_| "{}".into()) + "\n"
 }
 
-/// The capsule's track as CSV text (time after release, geodetic altitude, latitude, longitude).
-pub fn track_csv(r: &ReleaseResult) -> String {
+/// A track as CSV text (time after release at `t0` (s), geodetic altitude, latitude, longitude).
+pub fn track_csv(track: &[TrackPoint], t0: f64) -> String {
     let mut s = String::from("t_after_release_s,altitude_m,latitude_deg,longitude_deg\n");
-    for p in &r.flight.track {
+    for p in track {
         let _ = writeln!(
             s,
             "{:.3},{:.3},{:.6},{:.6}",
-            p.t - r.t,
+            p.t - t0,
             p.altitude,
             p.latitude.to_degrees(),
             p.longitude.to_degrees()

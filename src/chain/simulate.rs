@@ -632,6 +632,19 @@ pub struct ChainState {
     pub w_insert: f64,
 }
 
+impl ChainState {
+    /// Absolute position and velocity of point k (m, m/s, model frame), the state being relative to
+    /// `reference` (layout of [`super`]).
+    pub fn absolute(&self, reference: &Reference, k: usize) -> ([f64; 3], [f64; 3]) {
+        let (rr, vr) = reference.at(self.t);
+        let y = &self.y[6 * k..6 * k + 6];
+        (
+            [rr[0] + y[0], rr[1] + y[1], rr[2] + y[2]],
+            [vr[0] + y[3], vr[1] + y[4], vr[2] + y[5]],
+        )
+    }
+}
+
 /// A root function that ends a leg where it changes sign: of the model in force, the time (s) and the
 /// state vector.
 pub type LegStop<'a> = &'a dyn Fn(&ChainModel<'_>, f64, &[f64]) -> f64;

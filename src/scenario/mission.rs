@@ -120,6 +120,29 @@ pub struct ReleaseSection {
     /// the last of these angles, deg, and the capsule released at each.
     #[serde(default)]
     pub sweep_angles_deg: Vec<f64>,
+    /// `[release.tether_cut]`: also fly the alternative in which the tether is cut at the same instant
+    /// and the end body flies on with the tether beyond the cut (`chain::tether_flight`).
+    #[serde(default)]
+    pub tether_cut: Option<TetherCutSection>,
+}
+
+/// `[release.tether_cut]`: the tether cut at one of its links at the instant of release, the end body
+/// (what is left of body 2 after the capsule, unless given) flown with the tether beyond the cut, with
+/// the file's J2, air density and tether drag, to the interface or its first perigee.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct TetherCutSection {
+    /// Tether kept with the end body, km (the cut falls at the link whose kept length is nearest;
+    /// default: all of the formed tether, a cut at the deployer).
+    pub kept_km: Option<f64>,
+    /// Mass of the end body flying with the tether, kg (default: system.m2_kg - release.mass_kg, the
+    /// carrier left when the capsule is released at the same instant).
+    pub body_mass_kg: Option<f64>,
+    /// C_d A of that end body, m^2.
+    pub CdA_m2: f64,
+    /// Relative tolerance of the flight (default: release.rtol).
+    pub rtol: Option<f64>,
 }
 
 /// A quantity of a flown mission that a flight fact is compared with ([`FactSection::ours`]).
@@ -235,6 +258,21 @@ pub struct ReleaseSpec {
     pub u0: f64,
     /// The sweep of the release angle, rad (empty: none).
     pub sweep: Vec<f64>,
+    /// The tether cut flown as an alternative, if any.
+    pub tether_cut: Option<TetherCutSpec>,
+}
+
+/// `[release.tether_cut]`, validated, SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TetherCutSpec {
+    /// Tether kept with the end body, m (None: all of the formed tether).
+    pub kept: Option<f64>,
+    /// Mass of the end body, kg.
+    pub body_mass: f64,
+    /// Its C_d A, m^2.
+    pub cda: f64,
+    /// Relative tolerance.
+    pub rtol: f64,
 }
 
 /// A validated mission scenario.
@@ -645,6 +683,44 @@ impl Scenario {
                 .to_radians(),
             );
         }
+        let tether_cut = match &r.tether_cut {
+            None => None,
+            Some(tc) => Some(TetherCutSpec {
+                kept: match tc.kept_km {
+                    None => None,
+                    Some(k) => Some(
+                        check(
+                            "release.tether_cut.kept_km",
+                            k,
+                            Range::closed(0.0, 1e4),
+                            "a tether length",
+                        )? * 1e3,
+                    ),
+                },
+                body_mass: check(
+                    "release.tether_cut.body_mass_kg",
+                    tc.body_mass_kg.unwrap_or(m2 - mass),
+                    Range::above(0.0, m2),
+                    if tc.body_mass_kg.is_some() {
+                        "a part of body 2 (at most system.m2_kg)"
+                    } else {
+                        "by default system.m2_kg - release.mass_kg, which must be > 0: give body_mass_kg"
+                    },
+                )?,
+                cda: check(
+                    "release.tether_cut.CdA_m2",
+                    tc.CdA_m2,
+                    Range::closed(0.0, 1e3),
+                    "a drag area",
+                )?,
+                rtol: check(
+                    "release.tether_cut.rtol",
+                    tc.rtol.unwrap_or(rtol),
+                    RTOL,
+                    "relative tolerance",
+                )?,
+            }),
+        };
         Ok(ReleaseSpec {
             mass,
             cda,
@@ -656,6 +732,7 @@ impl Scenario {
             node,
             u0,
             sweep,
+            tether_cut,
         })
     }
 }

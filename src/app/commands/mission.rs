@@ -5,8 +5,9 @@ use super::studies::figure;
 use super::AnyError;
 use crate::app::io::FileSet;
 use crate::app::mission::{
-    fly_with_progress, max_balance, phases_text, release_capsule, release_json, release_sweep,
-    release_text, stage_mission, sweep_csv, track_csv,
+    cut_tether, fly_with_progress, max_balance, phases_text, release_capsule, release_json,
+    release_sweep, release_text, stage_mission, sweep_csv, tether_cut_json, tether_cut_text,
+    track_csv,
 };
 use crate::chain::environment::R_EQ_EARTH;
 use crate::scenario::Scenario;
@@ -42,8 +43,21 @@ pub fn run_command(sc: &Scenario, dir: &Path, files: &mut FileSet) -> Result<Str
         )?;
         files.add(
             &dir.join(format!("{}_capsule_track.csv", sc.name)),
-            track_csv(&r).as_bytes(),
+            track_csv(&r.flight.track, r.t).as_bytes(),
         )?;
+        if let Some(tc) = &rs.tether_cut {
+            let c = cut_tether(&ms.mission.first.spec, &mr, rs, tc)
+                .map_err(|e| format!("{}: tether cut: {e}", sc.path))?;
+            text.push_str(&tether_cut_text(&c));
+            files.add(
+                &dir.join(format!("{}_tether_cut.json", sc.name)),
+                tether_cut_json(&c).as_bytes(),
+            )?;
+            files.add(
+                &dir.join(format!("{}_tether_cut_track.csv", sc.name)),
+                track_csv(&c.flight.track, c.t).as_bytes(),
+            )?;
+        }
         if !rs.sweep.is_empty() {
             let sweep = release_sweep(&ms, &mr, rs)
                 .map_err(|e| format!("{}: release sweep: {e}", sc.path))?;
@@ -162,6 +176,17 @@ pub fn reproduce_section(
         );
         if let Some(r) = &release {
             let _ = writeln!(md, "{}\n", release_text(r).trim_end());
+            if let Some(tc) = ms.release.as_ref().and_then(|rs| rs.tether_cut.as_ref()) {
+                let rs = ms.release.as_ref().expect("a tether cut has a release");
+                let c = cut_tether(&ms.mission.first.spec, &mr, rs, tc)
+                    .map_err(|e| format!("{}: tether cut: {e}", sc.path))?;
+                let _ = writeln!(
+                    md,
+                    "The alternative: the tether cut at the same instant (`[release.tether_cut]`, `chain::tether_flight`), \
+                     the end body flying on with the tether beyond the cut, its links, J2 and the drag of every link:\n\n{}\n",
+                    tether_cut_text(&c).trim_end()
+                );
+            }
             let f_cap = dir.join(format!("{name}_capsule.png"));
             figure(files, &f_cap, |p| capsule_flight(short, r, p))?;
             let _ = writeln!(md, "Figures: `figures/missions/{name}_history.png`, `{name}_swing.png`, `{name}_capsule.png`{}.\n",
