@@ -472,6 +472,14 @@ fn mission<'py>(py: Python<'py>, s: &Bound<'_, Scenario>) -> PyResult<Bound<'py,
                 serde_json::from_str(&tether_deploy::app::mission::release_json(&r))
                     .map_err(|e| run_failure(e.to_string()))?;
             out["release"] = rel;
+            if let Some(tc) = &rs.tether_cut {
+                let c =
+                    tether_deploy::app::mission::cut_tether(&ms.mission.first.spec, &mr, rs, tc)
+                        .map_err(|e| run_failure(format!("{}: tether cut: {e}", sc.path)))?;
+                out["tether_cut"] =
+                    serde_json::from_str(&tether_deploy::app::mission::tether_cut_json(&c))
+                        .map_err(|e| run_failure(e.to_string()))?;
+            }
         }
         Ok(out.to_string())
     })?;

@@ -134,7 +134,8 @@ def test_code_version():
 
 def test_mission_matches_the_command_line(tmp_path, cli):
     """A mission (kind = "mission", issue 16): the YES2-class file with 10 km segments; the phases and
-    the release as the command line writes them (`<name>_release.json`), number for number."""
+    the release and the alternative tether cut as the command line writes them (`<name>_release.json`,
+    `<name>_tether_cut.json`), number for number."""
     import json
 
     text = (REPO / "missions" / "yes2_class.toml").read_text()
@@ -151,3 +152,5 @@ def test_mission_matches_the_command_line(tmp_path, cli):
     cli("run", p, "--out", tmp_path / "out")
     assert json.loads((tmp_path / "out" / "yes2_small_release.json").read_text()) == r["release"]
     assert r["release"]["flight_end"] == "Interface"
+    assert json.loads((tmp_path / "out" / "yes2_small_tether_cut.json").read_text()) == r["tether_cut"]
+    assert r["tether_cut"]["first_freed_point"] == 1

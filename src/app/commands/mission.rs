@@ -176,19 +176,26 @@ pub fn reproduce_section(
         );
         if let Some(r) = &release {
             let _ = writeln!(md, "{}\n", release_text(r).trim_end());
-            if let Some(tc) = ms.release.as_ref().and_then(|rs| rs.tether_cut.as_ref()) {
-                let rs = ms.release.as_ref().expect("a tether cut has a release");
-                let c = cut_tether(&ms.mission.first.spec, &mr, rs, tc)
-                    .map_err(|e| format!("{}: tether cut: {e}", sc.path))?;
+            let cut = match ms.release.as_ref().and_then(|rs| rs.tether_cut.as_ref()) {
+                None => None,
+                Some(tc) => {
+                    let rs = ms.release.as_ref().expect("a tether cut has a release");
+                    Some(
+                        cut_tether(&ms.mission.first.spec, &mr, rs, tc)
+                            .map_err(|e| format!("{}: tether cut: {e}", sc.path))?,
+                    )
+                }
+            };
+            if let Some(c) = &cut {
                 let _ = writeln!(
                     md,
                     "The alternative: the tether cut at the same instant (`[release.tether_cut]`, `chain::tether_flight`), \
                      the end body flying on with the tether beyond the cut, its links, J2 and the drag of every link:\n\n{}\n",
-                    tether_cut_text(&c).trim_end()
+                    tether_cut_text(c).trim_end()
                 );
             }
             let f_cap = dir.join(format!("{name}_capsule.png"));
-            figure(files, &f_cap, |p| capsule_flight(short, r, p))?;
+            figure(files, &f_cap, |p| capsule_flight(short, r, cut.as_ref(), p))?;
             let _ = writeln!(md, "Figures: `figures/missions/{name}_history.png`, `{name}_swing.png`, `{name}_capsule.png`{}.\n",
                 if sweep.is_empty() { "" } else { ", `{name}_release_sweep.png`" }.replace("{name}", name));
             if !sweep.is_empty() {

@@ -3,10 +3,11 @@
 //! descent to the interface.
 
 use super::{save_grid, PALETTE};
-use crate::app::mission::{ReleaseResult, SweepPoint};
+use crate::app::mission::{ReleaseResult, SweepPoint, TetherCutResult};
 use crate::app::plot::{Dash, Figure, LegendPos, MarkerShape, PlotError, Series};
 use crate::chain::measures::to_orbital;
 use crate::chain::mission::{sample_angle, MissionRun};
+use crate::chain::release::TrackPoint;
 use std::path::Path;
 
 /// The deployment history (2 x 2 panels against time in hours): released length (km), release rate
@@ -190,60 +191,98 @@ pub fn release_sweep(
 
 /// The capsule's free flight: geodetic altitude (km) against the time after release (min), and its
 /// ground track (geodetic latitude against the longitude east, continued past 180 deg so the track is
-/// one line) to the interface.
-pub fn capsule_flight(title: &str, r: &ReleaseResult, path: &Path) -> Result<(), PlotError> {
-    let track = &r.flight.track;
-    let alt = Figure::new(
-        format!("{title}: capsule altitude"),
+/// one line) to the interface; with `cut`, beside it the end body's flight with the tether after the
+/// alternative tether cut.
+pub fn capsule_flight(
+    title: &str,
+    r: &ReleaseResult,
+    cut: Option<&TetherCutResult>,
+    path: &Path,
+) -> Result<(), PlotError> {
+    let tracks: Vec<Track<'_>> =
+        std::iter::once(("capsule", r.flight.track.as_slice(), r.t, (0, 90, 200)))
+            .chain(cut.map(|c| {
+                (
+                    "or: carrier with the tether",
+                    c.flight.track.as_slice(),
+                    c.t,
+                    (200, 80, 0),
+                )
+            }))
+            .collect();
+    let legend = if cut.is_some() {
+        LegendPos::UpperRight
+    } else {
+        LegendPos::None
+    };
+    let mut alt = Figure::new(
+        format!("{title}: altitude after release"),
         "time after release, min",
         "geodetic altitude, km",
     )
-    .legend(LegendPos::None)
-    .series(
-        Series::new(
-            "capsule",
-            track
-                .iter()
-                .map(|p| ((p.t - r.t) / 60.0, p.altitude * 1e-3)),
-        )
-        .color(0, 90, 200)
-        .width(2),
-    );
-    // the ground track with the longitude unwrapped (continued past +-180 deg), so that it is one line
-    let mut lon = Vec::with_capacity(track.len());
-    for p in track {
-        let l = p.longitude.to_degrees();
-        let v = match lon.last() {
-            Some(&q) => {
-                let mut v = l;
-                while v - q > 180.0 {
-                    v -= 360.0;
-                }
-                while v - q < -180.0 {
-                    v += 360.0;
-                }
-                v
-            }
-            None => l,
-        };
-        lon.push(v);
-    }
-    let pts: Vec<(f64, f64)> = lon
+    .legend(legend);
+    // room above and below the tracks for the markers' labels
+    let lats = tracks
         .iter()
-        .zip(track)
-        .map(|(l, p)| (*l, p.latitude.to_degrees()))
-        .collect();
+        .flat_map(|(_, t, _, _)| t.iter().map(|p| p.latitude.to_degrees()));
+    let (lo, hi) = lats.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    let pad = 0.08 * (hi - lo).max(1.0);
     let mut ground = Figure::new(
         format!("{title}: ground track to the interface"),
         "longitude east, deg (continued past 180)",
         "geodetic latitude, deg",
     )
-    .legend(LegendPos::None)
-    .series(Series::new("track", pts.clone()).color(0, 90, 200).width(2));
-    if let (Some(first), Some(last)) = (pts.first(), pts.last()) {
-        ground = ground
-            .marker(first.0, first.1, "release")
-            .marker(last.0, last.1, "interface");
+    .y_range(lo - pad, hi + pad)
+    .legend(if cut.is_some() {
+        LegendPos::UpperLeft
+    } else {
+        LegendPos::None
+    });
+    for (k, (name, track, t0, (cr, cg, cb))) in tracks.iter().enumerate() {
+        alt = alt.series(
+            Series::new(
+                *name,
+                track.iter().map(|p| ((p.t - t0) / 60.0, p.altitude * 1e-3)),
+            )
+            .color(*cr, *cg, *cb)
+            .width(2),
+        );
+        let pts = unwrapped_ground_track(track);
+        ground = ground.series(
+            Series::new(*name, pts.clone())
+                .color(*cr, *cg, *cb)
+                .width(2),
+        );
+        if let (Some(first), Some(last)) = (pts.first(), pts.last()) {
+            if k == 0 {
+                ground = ground.marker(first.0, first.1, "release");
+            }
+            ground = ground.marker(last.0, last.1, "interface");
+        }
     }
     save_grid(&[alt, ground], 2, path, (1600, 650))
+}
+
+/// A track to draw: its name, points, release time (s) and colour.
+type Track<'a> = (&'a str, &'a [TrackPoint], f64, (u8, u8, u8));
+
+/// (longitude, latitude) in degrees of a track, the longitude unwrapped (continued past +-180 deg) so
+/// that the track is one line.
+fn unwrapped_ground_track(track: &[TrackPoint]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(track.len());
+    for p in track {
+        let mut v = p.longitude.to_degrees();
+        if let Some(&(q, _)) = out.last() {
+            while v - q > 180.0 {
+                v -= 360.0;
+            }
+            while v - q < -180.0 {
+                v += 360.0;
+            }
+        }
+        out.push((v, p.latitude.to_degrees()));
+    }
+    out
 }
