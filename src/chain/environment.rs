@@ -36,16 +36,39 @@
 //! factor of about ten; the table is a mean). The altitude is taken above the WGS-84 ellipsoid,
 //! h = |r| - R_eq (1 - f sin^2 phi) with phi the geocentric latitude (within 50 m of the geodetic
 //! altitude below 1000 km). Above 1000 km the last band is extended; below 0 km the first.
-//! `validation/ENVIRONMENT.md` records why NRLMSISE-00 from a crate is not used yet.
+//!
+//! [`Atmosphere::Nrlmsise00`]: the empirical model NRLMSISE-00 (J. M. Picone, A. E. Hedin, D. P. Drob,
+//! A. C. Aikin, "NRLMSISE-00 empirical model of the atmosphere: statistical comparisons and scientific
+//! issues", J. Geophys. Res. 107(A12), 1468, 2002), evaluated by the crate `tobari` (MIT licence; its
+//! `Nrlmsise00::calculate`, all variation switches on, the total mass density of GTD7 without
+//! anomalous oxygen), under constant space weather ([`SpaceWeather`]: F10.7 of the previous day, its
+//! 81-day mean, the daily Ap). It needs where and when a point is ([`Msis`]): the model time t and the
+//! position r in the model frame go to ECEF through [`EarthFrame`] (inclination, node, argument of
+//! latitude at t = 0, Greenwich sidereal angle at t = 0), then to the geodetic latitude, longitude and
+//! height of WGS-84 ([`super::earth::geodetic`], Vermeille's closed form); the day of the year and the
+//! UT seconds of t come from the epoch of t = 0 ([`MsisEpoch`]), and the local solar time is the
+//! model's own convention lst = UT / 3600 + lon / 15 h (the documentation of NRLMSISE-00: the model
+//! was fitted with this relation, and its inputs are inconsistent without it). The day of the year is
+//! an integer of the model, so the density steps once a day at 0 h UT (by the annual terms: a few 1e-4
+//! relative). Heights below 0 km are taken as 0 km (no chain or capsule goes there).
+//!
+//! A chain's drag calls the density at every segment and body: [`MsisEvaluation::PerPoint`] does so
+//! (the reference); [`MsisEvaluation::Profile`] evaluates the model three times per right-hand side, at
+//! the lowest, middle and highest altitude of the chain's points, all at the latitude, longitude and
+//! time of the centre of mass, and interpolates ln rho quadratically in the geodetic height
+//! ([`DensityField`]); `validation/ENVIRONMENT.md` gives its measured error and the costs.
+//!
+//! # Jacobian
+//! The drag terms are left out of the analytic Jacobian ([`super::forces::ChainModel::jvp`]): the Newton
+//! iterations of the implicit methods converge with it, and the methods that need the exact Jacobian
+//! (Rosenbrock) or velocity-independent forces (Verlet) refuse drag. A density that depends on t changes
+//! nothing there (the Jacobian is with respect to the state only).
 
-/// Gravitational J2 of the Earth (EGM-96 / WGS-84 value, unnormalised), dimensionless.
-pub const J2_EARTH: f64 = 1.082_626_68e-3;
-/// Equatorial radius of the Earth (WGS-84), m: the reference radius of J2 and of the ellipsoid.
-pub const R_EQ_EARTH: f64 = 6_378_137.0;
-/// Flattening of the WGS-84 ellipsoid.
-pub const FLATTENING_EARTH: f64 = 1.0 / 298.257_223_563;
-/// Rotation rate of the Earth, rad/s (IERS, the rotation of the atmosphere).
-pub const OMEGA_EARTH: f64 = 7.292_115e-5;
+use super::earth::{
+    day_of_year, days_in_year, geodetic, geodetic_altitude, gmst, julian_date, EarthFrame,
+};
+pub use super::earth::{FLATTENING_EARTH, OMEGA_EARTH, R_EQ_EARTH};
+use crate::params::ParamError;
 
 /// Vallado's exponential atmosphere (Table 8-4): base altitude h_0 (km), density at the base rho_0
 /// (kg/m^3) and scale height H (km).
@@ -90,10 +113,16 @@ pub enum Atmosphere {
         /// Factor on the table's density.
         scale: f64,
     },
+    /// NRLMSISE-00 under constant space weather, at the place and time of each point (module
+    /// documentation).
+    Nrlmsise00(Msis),
 }
 
 impl Atmosphere {
-    /// Density (kg/m^3) at the altitude `h` (m) above the ellipsoid.
+    /// Density (kg/m^3) at the altitude `h` (m) above the ellipsoid. The altitude-only models: none and
+    /// the table. For [`Atmosphere::Nrlmsise00`], which needs a place and a time, this is its profile at
+    /// t = 0 above the point under the model frame's X axis (the centre of mass at t = 0)
+    /// ([`Msis::density_geodetic`]); the drag forces use [`Environment::density_at`].
     pub fn density(&self, h: f64) -> f64 {
         match *self {
             Atmosphere::None => 0.0,
@@ -106,10 +135,257 @@ impl Atmosphere {
                 let (h0, rho0, big_h) = VALLADO_TABLE[i];
                 scale * rho0 * (-(hk - h0) / big_h).exp()
             }
+            Atmosphere::Nrlmsise00(m) => {
+                let r = m.frame.to_ecef(0.0, [super::earth::R_EQ_EARTH, 0.0, 0.0]);
+                match geodetic(r) {
+                    Ok(g) => m.density_geodetic(0.0, g.latitude, g.longitude, h),
+                    Err(_) => f64::NAN,
+                }
+            }
+        }
+    }
+
+    /// Check the model's parameters: the table's scale positive and finite, NRLMSISE-00's space weather
+    /// in its ranges and its frame finite ([`Msis::validate`]).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        match self {
+            Atmosphere::None => Ok(()),
+            Atmosphere::Exponential { scale } => {
+                crate::params::positive("env.atmosphere.scale", *scale).map(|_| ())
+            }
+            Atmosphere::Nrlmsise00(m) => m.validate(),
         }
     }
 }
 
+/// Allowed F10.7 (daily and 81-day mean), solar flux units (1 sfu = 1e-22 W m^-2 Hz^-1): [60, 400].
+/// The recorded daily values of the space age lie in about [63, 370] (the 81-day mean in [65, 250]);
+/// NRLMSISE-00 was fitted over that span and extrapolates smoothly a little beyond it.
+pub const F107_RANGE_SFU: (f64, f64) = (60.0, 400.0);
+/// Allowed daily Ap: [0, 400], the whole range of the index (its scale ends at 400).
+pub const AP_RANGE: (f64, f64) = (0.0, 400.0);
+
+/// Constant space weather of NRLMSISE-00.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpaceWeather {
+    /// F10.7 of the previous day, sfu ([`F107_RANGE_SFU`]).
+    pub f107: f64,
+    /// 81-day centred mean of F10.7, sfu ([`F107_RANGE_SFU`]).
+    pub f107a: f64,
+    /// Daily Ap index ([`AP_RANGE`]); the 3-hour history is not used (switch 9 = 1 of the model).
+    pub ap: f64,
+}
+
+impl SpaceWeather {
+    /// Moderate activity: F10.7 = F10.7a = 150 sfu, Ap = 15 (`tobari`'s `ConstantWeather::solar_moderate`).
+    pub const MODERATE: SpaceWeather = SpaceWeather {
+        f107: 150.0,
+        f107a: 150.0,
+        ap: 15.0,
+    };
+
+    /// Check the three indices against [`F107_RANGE_SFU`] and [`AP_RANGE`].
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let (lo, hi) = F107_RANGE_SFU;
+        for (field, v) in [("f107", self.f107), ("f107a", self.f107a)] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err(ParamError::new(field, v, "must be in [60, 400] sfu"));
+            }
+        }
+        let (lo, hi) = AP_RANGE;
+        if !(self.ap.is_finite() && (lo..=hi).contains(&self.ap)) {
+            return Err(ParamError::new("ap", self.ap, "must be in [0, 400]"));
+        }
+        Ok(())
+    }
+}
+
+/// The epoch of the model's t = 0 as NRLMSISE-00 reads time: the year, the day of the year and the UT
+/// seconds of the day (UTC taken as UT1, as for [`gmst`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MsisEpoch {
+    /// Year (Gregorian).
+    pub year: i32,
+    /// Day of the year at t = 0, 1 for January 1.
+    pub day_of_year: u32,
+    /// Seconds since 0 h UT at t = 0, in [0, 86 401).
+    pub ut_seconds: f64,
+}
+
+impl MsisEpoch {
+    /// The epoch of a calendar date and time (the ranges of [`julian_date`]).
+    pub fn from_calendar(
+        year: i32,
+        month: u32,
+        day: u32,
+        hour: u32,
+        minute: u32,
+        second: f64,
+    ) -> Result<Self, ParamError> {
+        julian_date(year, month, day, hour, minute, second)?;
+        Ok(Self {
+            year,
+            day_of_year: day_of_year(year, month, day),
+            ut_seconds: f64::from(hour) * 3600.0 + f64::from(minute) * 60.0 + second,
+        })
+    }
+
+    /// Day of the year and UT seconds (in [0, 86 400)) at the model time `t` (s), across day and year
+    /// ends (leap years by the Gregorian rule).
+    pub fn at(&self, t: f64) -> (u32, f64) {
+        let s = self.ut_seconds + t;
+        let days = (s / 86_400.0).floor();
+        let ut = s - days * 86_400.0;
+        let mut year = self.year;
+        let mut doy = i64::from(self.day_of_year) + days as i64;
+        while doy > days_in_year(year) {
+            doy -= days_in_year(year);
+            year += 1;
+        }
+        while doy < 1 {
+            year -= 1;
+            doy += days_in_year(year);
+        }
+        (doy as u32, ut)
+    }
+}
+
+/// How a chain's drag evaluates NRLMSISE-00 (module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MsisEvaluation {
+    /// At every segment's midpoint and every body (the reference).
+    PerPoint,
+    /// Three evaluations per right-hand side at the centre of mass's latitude, longitude and time,
+    /// ln rho interpolated quadratically in the height ([`DensityField::Profile`]).
+    Profile,
+}
+
+/// NRLMSISE-00 with what it needs to know where and when a point is (module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Msis {
+    /// The constant space weather.
+    pub weather: SpaceWeather,
+    /// The epoch of t = 0.
+    pub epoch: MsisEpoch,
+    /// The model frame in the Earth at t = 0 (its `gmst0` is the sidereal angle of `epoch`).
+    pub frame: EarthFrame,
+    /// Per point or by the profile, for a chain.
+    pub evaluation: MsisEvaluation,
+}
+
+impl Msis {
+    /// Build from the weather, the epoch of t = 0 as a calendar date and time (UTC, taken as UT1), and
+    /// the initial orbit's inclination, node and argument of latitude at t = 0 (rad): the frame's
+    /// sidereal angle is [`gmst`] of the epoch's [`julian_date`], so epoch and frame agree.
+    pub fn new(
+        weather: SpaceWeather,
+        epoch: (i32, u32, u32, u32, u32, f64),
+        inclination: f64,
+        node: f64,
+        u0: f64,
+        evaluation: MsisEvaluation,
+    ) -> Result<Self, ParamError> {
+        let (y, mo, d, h, mi, s) = epoch;
+        let jd = julian_date(y, mo, d, h, mi, s)?;
+        let m = Self {
+            weather,
+            epoch: MsisEpoch::from_calendar(y, mo, d, h, mi, s)?,
+            frame: EarthFrame::new(inclination, node, u0, gmst(jd))?,
+            evaluation,
+        };
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// Check the weather ([`SpaceWeather::validate`]), the frame and the epoch's fields.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.weather.validate()?;
+        self.frame.validate()?;
+        if !(1..=366).contains(&self.epoch.day_of_year) {
+            return Err(ParamError::new(
+                "day_of_year",
+                f64::from(self.epoch.day_of_year),
+                "must be in 1..=366",
+            ));
+        }
+        if !(self.epoch.ut_seconds.is_finite() && (0.0..86_401.0).contains(&self.epoch.ut_seconds))
+        {
+            return Err(ParamError::new(
+                "ut_seconds",
+                self.epoch.ut_seconds,
+                "must be in [0, 86401) s",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The model's inputs at the model time `t` (s) for the geodetic latitude `lat` and longitude `lon`
+    /// (rad) and height `h` (m): day of the year and UT from the epoch, lst = UT / 3600 + lon / 15
+    /// (hours, reduced to [0, 24)), the height in km (at least 0), the weather.
+    pub fn input(&self, t: f64, lat: f64, lon: f64, h: f64) -> tobari::nrlmsise00::Nrlmsise00Input {
+        let (doy, ut) = self.epoch.at(t);
+        let lon_deg = lon.to_degrees();
+        let lst = (ut / 3600.0 + lon_deg / 15.0).rem_euclid(24.0);
+        let w = self.weather;
+        tobari::nrlmsise00::Nrlmsise00Input {
+            day_of_year: doy,
+            ut_seconds: ut,
+            altitude_km: (h * 1e-3).max(0.0),
+            latitude_deg: lat.to_degrees(),
+            longitude_deg: lon_deg,
+            local_solar_time_hours: lst,
+            f107_daily: w.f107,
+            f107_avg: w.f107a,
+            ap_daily: w.ap,
+            ap_array: [w.ap; 7],
+        }
+    }
+
+    /// Total mass density (kg/m^3) at the model time `t` (s), geodetic latitude `lat`, longitude `lon`
+    /// (rad) and height `h` (m) ([`Self::input`]; `tobari`'s `Nrlmsise00::calculate`).
+    pub fn density_geodetic(&self, t: f64, lat: f64, lon: f64, h: f64) -> f64 {
+        let w = self.weather;
+        let model = tobari::nrlmsise00::Nrlmsise00::new(
+            tobari::space_weather::ConstantWeather::new(w.f107, w.ap),
+        );
+        model
+            .calculate(&self.input(t, lat, lon, h))
+            .total_mass_density
+    }
+
+    /// Total mass density (kg/m^3) at the model time `t` (s) and the model-frame position `r` (m):
+    /// ECEF by [`EarthFrame::to_ecef`], geodetic by [`geodetic`]. A point within
+    /// [`super::earth::GEODETIC_MIN_RADIUS`] of the centre (or not finite) gives NaN (no flight goes there).
+    pub fn density(&self, t: f64, r: [f64; 3]) -> f64 {
+        match geodetic(self.frame.to_ecef(t, r)) {
+            Ok(g) => self.density_geodetic(t, g.latitude, g.longitude, g.altitude),
+            Err(_) => f64::NAN,
+        }
+    }
+}
+
+/// The air density of the drag forces of one right-hand side ([`Environment::density_field`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DensityField {
+    /// [`Environment::density_at`] at the time `t` at every point.
+    Exact {
+        /// Model time, s.
+        t: f64,
+    },
+    /// ln rho interpolated quadratically in the geodetic height through three nodes (module
+    /// documentation): rho(h) = exp(sum_i ln rho_i L_i(h)) with the Lagrange basis L_i of the heights
+    /// `h` (m); one node (a constant) when the chain's heights span less than 1 m.
+    Profile {
+        /// Heights of the nodes, m (lowest, middle, highest).
+        h: [f64; 3],
+        /// ln of the density (kg/m^3) at the nodes.
+        ln_rho: [f64; 3],
+        /// Number of nodes used (1 or 3).
+        nodes: usize,
+        /// The Earth's axis in the model frame (for the height of a point).
+        pole: [f64; 3],
+    },
+}
 /// Drag of the tether: cross-flow drag coefficient and diameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TetherDrag {
@@ -223,9 +499,104 @@ impl Environment {
         rn - self.r_eq * (1.0 - self.flattening * s * s)
     }
 
-    /// Air density at r, kg/m^3.
-    pub fn density(&self, r: [f64; 3]) -> f64 {
-        self.atmosphere.density(self.altitude(r))
+    /// Air density (kg/m^3) at the model time `t` (s) and the absolute model-frame position `r` (m):
+    /// the table at [`Self::altitude`] (independent of t), or NRLMSISE-00 at the geodetic place and
+    /// time of (t, r) ([`Msis::density`]).
+    pub fn density_at(&self, t: f64, r: [f64; 3]) -> f64 {
+        match self.atmosphere {
+            Atmosphere::None => 0.0,
+            Atmosphere::Exponential { .. } => self.atmosphere.density(self.altitude(r)),
+            Atmosphere::Nrlmsise00(m) => m.density(t, r),
+        }
+    }
+
+    /// The density field of one right-hand side of a chain at the time `t` (s) whose points have the
+    /// absolute positions (m) and masses (kg) of `points`: [`DensityField::Profile`] for NRLMSISE-00
+    /// with [`MsisEvaluation::Profile`] (three evaluations at the centre of mass's latitude, longitude
+    /// and time, at the lowest, middle and highest geodetic height of the points), else
+    /// [`DensityField::Exact`].
+    pub fn density_field(
+        &self,
+        t: f64,
+        points: impl Iterator<Item = ([f64; 3], f64)>,
+    ) -> DensityField {
+        let Atmosphere::Nrlmsise00(m) = self.atmosphere else {
+            return DensityField::Exact { t };
+        };
+        if m.evaluation == MsisEvaluation::PerPoint {
+            return DensityField::Exact { t };
+        }
+        let pole = m.frame.pole();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut cm, mut mass) = ([0.0; 3], 0.0);
+        for (r, mk) in points {
+            let h = geodetic_altitude(pole, r);
+            lo = lo.min(h);
+            hi = hi.max(h);
+            for j in 0..3 {
+                cm[j] += mk * r[j];
+            }
+            mass += mk;
+        }
+        let cm = [cm[0] / mass, cm[1] / mass, cm[2] / mass];
+        let (lat, lon) = match geodetic(m.frame.to_ecef(t, cm)) {
+            Ok(g) => (g.latitude, g.longitude),
+            Err(_) => (f64::NAN, f64::NAN),
+        };
+        let nodes = if hi - lo >= 1.0 { 3 } else { 1 };
+        let h = if nodes == 3 {
+            [lo, 0.5 * (lo + hi), hi]
+        } else {
+            [lo; 3]
+        };
+        let mut ln_rho = [0.0; 3];
+        for i in 0..nodes {
+            ln_rho[i] = m.density_geodetic(t, lat, lon, h[i]).ln();
+        }
+        DensityField::Profile {
+            h,
+            ln_rho,
+            nodes,
+            pole,
+        }
+    }
+
+    /// Air density (kg/m^3) at the absolute position `r` (m) in the field `field`
+    /// ([`Self::density_field`]).
+    pub fn density_in(&self, field: &DensityField, r: [f64; 3]) -> f64 {
+        match *field {
+            DensityField::Exact { t } => self.density_at(t, r),
+            DensityField::Profile {
+                h,
+                ln_rho,
+                nodes,
+                pole,
+            } => {
+                if nodes == 1 {
+                    return ln_rho[0].exp();
+                }
+                let x = geodetic_altitude(pole, r);
+                let l0 = (x - h[1]) * (x - h[2]) / ((h[0] - h[1]) * (h[0] - h[2]));
+                let l1 = (x - h[0]) * (x - h[2]) / ((h[1] - h[0]) * (h[1] - h[2]));
+                let l2 = (x - h[0]) * (x - h[1]) / ((h[2] - h[0]) * (h[2] - h[1]));
+                (l0 * ln_rho[0] + l1 * ln_rho[1] + l2 * ln_rho[2]).exp()
+            }
+        }
+    }
+
+    /// This environment in the Earth frame `frame`: the pole from the frame ([`EarthFrame::pole`]) and,
+    /// for NRLMSISE-00, the frame of its density (so that a free flight in `frame` and its air cannot
+    /// disagree).
+    pub fn with_frame(&self, frame: &EarthFrame) -> Environment {
+        let atmosphere = match self.atmosphere {
+            Atmosphere::Nrlmsise00(m) => Atmosphere::Nrlmsise00(Msis { frame: *frame, ..m }),
+            other => other,
+        };
+        Environment {
+            pole: frame.pole(),
+            atmosphere,
+            ..*self
+        }
     }
 
     /// Velocity relative to the co-rotating atmosphere of a point at r moving at v (inertial), m/s.
@@ -241,17 +612,49 @@ impl Environment {
         [v[0] - va[0], v[1] - va[1], v[2] - va[2]]
     }
 
-    /// Drag force on a body with C_d A = `cda` (m^2) at r moving at v, N.
-    pub fn body_drag(&self, cda: f64, r: [f64; 3], v: [f64; 3]) -> [f64; 3] {
-        let rho = self.density(r);
+    /// Drag force (N) on a body with C_d A = `cda` (m^2) at the model time `t` (s) at r moving at v
+    /// (absolute, inertial), the density by [`Self::density_at`].
+    pub fn body_drag(&self, t: f64, cda: f64, r: [f64; 3], v: [f64; 3]) -> [f64; 3] {
+        self.body_drag_in(&DensityField::Exact { t }, cda, r, v)
+    }
+
+    /// [`Self::body_drag`] with the density of `field` ([`Self::density_in`]).
+    pub fn body_drag_in(
+        &self,
+        field: &DensityField,
+        cda: f64,
+        r: [f64; 3],
+        v: [f64; 3],
+    ) -> [f64; 3] {
+        let rho = self.density_in(field, r);
         let vr = self.relative_velocity(r, v);
         let s = -0.5 * rho * cda * dot(vr, vr).sqrt();
         [s * vr[0], s * vr[1], s * vr[2]]
     }
 
-    /// Cross-flow drag force on a tether segment between (r_a, v_a) and (r_b, v_b), N (the whole
-    /// segment's; each end takes half). Zero without tether drag or for a segment of zero length.
-    pub fn segment_drag(&self, ra: [f64; 3], va: [f64; 3], rb: [f64; 3], vb: [f64; 3]) -> [f64; 3] {
+    /// Cross-flow drag force on a tether segment between (r_a, v_a) and (r_b, v_b) at the model time
+    /// `t` (s), N (the whole segment's; each end takes half), the density at the midpoint by
+    /// [`Self::density_at`]. Zero without tether drag or for a segment of zero length.
+    pub fn segment_drag(
+        &self,
+        t: f64,
+        ra: [f64; 3],
+        va: [f64; 3],
+        rb: [f64; 3],
+        vb: [f64; 3],
+    ) -> [f64; 3] {
+        self.segment_drag_in(&DensityField::Exact { t }, ra, va, rb, vb)
+    }
+
+    /// [`Self::segment_drag`] with the density of `field` ([`Self::density_in`]).
+    pub fn segment_drag_in(
+        &self,
+        field: &DensityField,
+        ra: [f64; 3],
+        va: [f64; 3],
+        rb: [f64; 3],
+        vb: [f64; 3],
+    ) -> [f64; 3] {
         let Some(td) = self.tether else {
             return [0.0; 3];
         };
@@ -278,7 +681,7 @@ impl Environment {
             vr[1] - along * e[1],
             vr[2] - along * e[2],
         ];
-        let rho = self.density(rm);
+        let rho = self.density_in(field, rm);
         let s = -0.5 * rho * td.cd * td.diameter * d * dot(vp, vp).sqrt();
         [s * vp[0], s * vp[1], s * vp[2]]
     }

@@ -370,10 +370,12 @@ impl ChainModel<'_> {
             }
             power += f[0] * v[0] + f[1] * v[1] + f[2] * v[2];
         };
+        // the density of this right-hand side: per point, or NRLMSISE-00's profile of the chain
+        let field = env.density_field(t, (0..n).map(|k| (absolute(k).0, masses[k])));
         let mut prev = absolute(0);
         for k in 0..n - 1 {
             let next = absolute(k + 1);
-            let f = env.segment_drag(prev.0, prev.1, next.0, next.1);
+            let f = env.segment_drag_in(&field, prev.0, prev.1, next.0, next.1);
             let half = [0.5 * f[0], 0.5 * f[1], 0.5 * f[2]];
             apply(dy, k, half, prev.1);
             apply(dy, k + 1, half, next.1);
@@ -382,7 +384,7 @@ impl ChainModel<'_> {
         for (b, k) in [(0, 0), (1, n - 1)] {
             if env.body_cda[b] > 0.0 {
                 let (r, v) = absolute(k);
-                apply(dy, k, env.body_drag(env.body_cda[b], r, v), v);
+                apply(dy, k, env.body_drag_in(&field, env.body_cda[b], r, v), v);
             }
         }
         dy[idx_l(n) + 4] = -power;

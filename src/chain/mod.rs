@@ -8,7 +8,11 @@
 //!   brake, the log of samples, insertions and switches;
 //! - [`verlet`], [`rotating`]: the Verlet integrator and the turning axes of the implicit methods;
 //! - [`equilibrium`]: the exact radial relative equilibrium;
-//! - [`environment`]: J2, atmospheric drag on the segments and the bodies, the air density;
+//! - [`environment`]: J2, atmospheric drag on the segments and the bodies, the air density (Vallado's
+//!   table or NRLMSISE-00);
+//! - [`earth`]: the model frame in the Earth (ECI, ECEF, sidereal time), the epoch, WGS-84 geodetic
+//!   coordinates;
+//! - [`release`]: the released capsule's free flight to the re-entry interface;
 //! - [`controller`]: the sampled controller of `control::sampled` as the brake (zero-order hold, delay,
 //!   measured values, actuator limits), integrated without stepping across its instants;
 //! - [`case`]: a whole chain case (program + chain + separation) as typed values, and its run;
@@ -28,6 +32,7 @@
 pub mod blocktri;
 pub mod case;
 pub mod controller;
+pub mod earth;
 pub mod environment;
 pub mod equilibrium;
 pub mod forces;

@@ -8,27 +8,9 @@
 //! arrives: geodetic latitude, longitude and altitude on WGS-84, flight-path angle and speed relative to
 //! the atmosphere, the drag work and the residual of the energy ledger.
 //!
-//! # Frames
-//! The chain's inertial model frame has its XY plane in the initial orbit plane of the centre of mass and
-//! its X axis toward the centre of mass at t = 0 ([`super::environment`]). [`EarthFrame`] places it in
-//! the Earth: with the inclination i, the right ascension of the ascending node Omega and the argument of
-//! latitude u_0 at t = 0 of that orbit, the ECI (true-of-date equator, X toward the equinox) coordinates
-//! of a model-frame vector x are R3(-Omega) R1(-i) R3(-u_0) x, with the passive rotations
-//! R1(a) = [[1, 0, 0], [0, cos a, sin a], [0, -sin a, cos a]] and
-//! R3(a) = [[cos a, sin a, 0], [-sin a, cos a, 0], [0, 0, 1]] (Vallado, Fundamentals of Astrodynamics and
-//! Applications, 4th ed., sec. 3.3 and eq. 3-12 for the PQW-to-IJK rotation with the argument of
-//! latitude in place of the argument of perigee). The Earth-fixed (ECEF) coordinates at the model time t
-//! (s) are R3(theta_g(t)) ECI with theta_g(t) = theta_g0 + omega_E t ([`OMEGA_EARTH`]); theta_g0 is the
-//! Greenwich sidereal angle at the model's t = 0, e.g. [`gmst`] of that instant. Polar motion and the
-//! difference between apparent and mean sidereal time (the equation of the equinoxes, below 1.2 s of
-//! time) are neglected.
-//!
-//! # Geodetic coordinates
-//! On the WGS-84 ellipsoid (a = [`R_EQ_EARTH`], f = [`FLATTENING_EARTH`]): [`geodetic`] uses the exact
-//! closed form of Vermeille (H. Vermeille, "Direct transformation from geocentric coordinates to
-//! geodetic coordinates", Journal of Geodesy 76, 451-454, 2002), valid outside the evolute of the
-//! ellipse (a region within 43 km of the centre; [`geodetic`] refuses points within
-//! [`GEODETIC_MIN_RADIUS`]); [`ecef_from_geodetic`] is the forward map (Vallado eq. 3-7).
+//! # Frames, time and geodetic coordinates
+//! [`EarthFrame`], [`julian_date`], [`gmst`], [`geodetic`] and the WGS-84 constants live in
+//! [`super::earth`] (shared with the NRLMSISE-00 air density) and are re-exported here.
 //!
 //! # Energy ledger
 //! Per unit mass (J/kg): E = v^2 / 2 - mu / r + V_J2(r) ([`Environment::j2_potential`]) and the drag
@@ -36,11 +18,15 @@
 //! static in the inertial frame (symmetric about the rotation axis), so E + W_drag is an invariant of
 //! the exact flow and its drift measures the integration error ([`Flight::ledger_residual`]).
 
-use super::environment::{Atmosphere, Environment, FLATTENING_EARTH, OMEGA_EARTH, R_EQ_EARTH};
+pub use super::earth::{
+    ecef_from_geodetic, geodetic, geodetic_altitude, gmst, julian_date, EarthFrame, Geodetic,
+    GEODETIC_MIN_RADIUS,
+};
+use super::environment::{Atmosphere, Environment, R_EQ_EARTH};
 use crate::numerics::hermite;
 use crate::params::{format_value, ParamError};
 use crate::solver::{integrate, Control, Events, Settings, SolverError, StopReason, Tolerances};
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 use thiserror::Error;
 
 /// Interval of the thinned trajectory [`Flight::track`], s. The samples come from the integrator's
@@ -49,11 +35,6 @@ use thiserror::Error;
 /// Hermite interpolant of the step's two ends ([`crate::numerics::hermite`]; error ~ h^4 n^4 r / 384,
 /// below a metre for the steps of a low orbit at rtol <= 1e-8; a track for figures).
 pub const TRACK_INTERVAL: f64 = 60.0;
-
-/// Smallest distance from the Earth's centre at which [`geodetic`] answers, m (100 km: well outside the
-/// evolute of the WGS-84 ellipse, whose cusps are a e^2 = 42.7 km from the centre, where the closed form
-/// is exact).
-pub const GEODETIC_MIN_RADIUS: f64 = 1.0e5;
 
 /// Failure of a release computation.
 #[derive(Debug, Clone, Error)]
@@ -80,266 +61,6 @@ pub enum ReleaseError {
         #[source]
         source: SolverError,
     },
-}
-
-/// Where the model frame lies in the Earth (module documentation): the initial orbit of the centre of
-/// mass and the Greenwich sidereal angle at the model's t = 0. Angles in radians.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EarthFrame {
-    /// Inclination i of the initial orbit, rad, in [0, pi].
-    pub inclination: f64,
-    /// Right ascension of the ascending node Omega, rad.
-    pub node: f64,
-    /// Argument of latitude u_0 of the centre of mass at t = 0 (argument of perigee + true anomaly), rad.
-    pub u0: f64,
-    /// Greenwich sidereal angle theta_g0 at t = 0, rad.
-    pub gmst0: f64,
-}
-
-impl EarthFrame {
-    /// Validate and build: every angle finite, the inclination in [0, pi].
-    pub fn new(inclination: f64, node: f64, u0: f64, gmst0: f64) -> Result<Self, ParamError> {
-        let frame = Self {
-            inclination,
-            node,
-            u0,
-            gmst0,
-        };
-        frame.validate()?;
-        Ok(frame)
-    }
-
-    /// Check the fields (as [`Self::new`]).
-    pub fn validate(&self) -> Result<(), ParamError> {
-        if !(self.inclination.is_finite() && (0.0..=PI).contains(&self.inclination)) {
-            return Err(ParamError::new(
-                "inclination",
-                self.inclination,
-                "must be in [0, pi] rad",
-            ));
-        }
-        crate::params::finite("node", self.node)?;
-        crate::params::finite("u0", self.u0)?;
-        crate::params::finite("gmst0", self.gmst0)?;
-        Ok(())
-    }
-
-    /// ECI coordinates of the model-frame vector `x`: R3(-Omega) R1(-i) R3(-u_0) x (module
-    /// documentation); any unit.
-    pub fn to_eci(&self, x: [f64; 3]) -> [f64; 3] {
-        r3(-self.node, r1(-self.inclination, r3(-self.u0, x)))
-    }
-
-    /// Model-frame coordinates of the ECI vector `x` (the inverse of [`Self::to_eci`]).
-    pub fn from_eci(&self, x: [f64; 3]) -> [f64; 3] {
-        r3(self.u0, r1(self.inclination, r3(self.node, x)))
-    }
-
-    /// Greenwich sidereal angle at the model time `t` (s): theta_g0 + omega_E t, rad (not reduced).
-    pub fn sidereal_angle(&self, t: f64) -> f64 {
-        self.gmst0 + OMEGA_EARTH * t
-    }
-
-    /// ECEF coordinates at the model time `t` (s) of the model-frame vector `x`:
-    /// R3(theta_g(t)) applied to [`Self::to_eci`] of x. A position only (a velocity would need the
-    /// frame's rotation).
-    pub fn to_ecef(&self, t: f64, x: [f64; 3]) -> [f64; 3] {
-        r3(self.sidereal_angle(t), self.to_eci(x))
-    }
-
-    /// The Earth's rotation axis in the model frame: the model-frame coordinates of the ECI Z axis,
-    /// (sin i sin u_0, sin i cos u_0, cos i), equal to
-    /// [`super::environment::pole_in_orbit_frame`]`(i, u_0)`.
-    pub fn pole(&self) -> [f64; 3] {
-        self.from_eci([0.0, 0.0, 1.0])
-    }
-}
-
-/// Passive rotation about the first axis by `a` (rad): R1(a) x.
-fn r1(a: f64, x: [f64; 3]) -> [f64; 3] {
-    let (s, c) = a.sin_cos();
-    [x[0], c * x[1] + s * x[2], -s * x[1] + c * x[2]]
-}
-
-/// Passive rotation about the third axis by `a` (rad): R3(a) x.
-fn r3(a: f64, x: [f64; 3]) -> [f64; 3] {
-    let (s, c) = a.sin_cos();
-    [c * x[0] + s * x[1], -s * x[0] + c * x[1], x[2]]
-}
-
-/// Julian date of a calendar date and time (Vallado, 4th ed., algorithm 14), in days:
-/// JD = 367 Y - INT(7 (Y + INT((M + 9) / 12)) / 4) + INT(275 M / 9) + D + 1 721 013.5 +
-/// ((s / 60 + min) / 60 + h) / 24. Valid from 1900 March 1 to 2100 February 28 (the algorithm
-/// skips the Gregorian rule for centuries). The time scale is the caller's (UT1 for [`gmst`]). The
-/// day is checked against 1..=31, not against the month's length.
-pub fn julian_date(
-    year: i32,
-    month: u32,
-    day: u32,
-    hour: u32,
-    minute: u32,
-    second: f64,
-) -> Result<f64, ParamError> {
-    if !(1900..=2100).contains(&year) {
-        return Err(ParamError::new(
-            "year",
-            f64::from(year),
-            "must be in 1900..=2100 (Vallado's algorithm 14 holds from 1900 March 1 to 2100 February 28)",
-        ));
-    }
-    if (year == 1900 && month < 3) || (year == 2100 && month > 2) {
-        return Err(ParamError::new(
-            "month",
-            f64::from(month),
-            format!("the date must lie between 1900 March 1 and 2100 February 28 (year {year})"),
-        ));
-    }
-    if !(1..=12).contains(&month) {
-        return Err(ParamError::new(
-            "month",
-            f64::from(month),
-            "must be in 1..=12",
-        ));
-    }
-    if !(1..=31).contains(&day) {
-        return Err(ParamError::new("day", f64::from(day), "must be in 1..=31"));
-    }
-    if hour > 23 {
-        return Err(ParamError::new(
-            "hour",
-            f64::from(hour),
-            "must be in 0..=23",
-        ));
-    }
-    if minute > 59 {
-        return Err(ParamError::new(
-            "minute",
-            f64::from(minute),
-            "must be in 0..=59",
-        ));
-    }
-    if !(second.is_finite() && (0.0..61.0).contains(&second)) {
-        return Err(ParamError::new(
-            "second",
-            second,
-            "must be in [0, 61) s (61 for a leap second)",
-        ));
-    }
-    let (y, m) = (i64::from(year), i64::from(month));
-    let whole = 367 * y - (7 * (y + (m + 9) / 12)) / 4 + (275 * m) / 9 + i64::from(day);
-    let frac = ((second / 60.0 + f64::from(minute)) / 60.0 + f64::from(hour)) / 24.0;
-    Ok(whole as f64 + 1_721_013.5 + frac)
-}
-
-/// Greenwich mean sidereal angle (rad, in [0, 2 pi)) at the Julian date `jd_ut1` (UT1), by the IAU-1982
-/// expression (Vallado, 4th ed., eq. 3-45, 3-47): with T = (JD - 2 451 545.0) / 36 525,
-/// theta_GMST = 67 310.548 41 s + (876 600 h + 8 640 184.812 866 s) T + 0.093 104 s T^2 - 6.2e-6 s T^3,
-/// reduced modulo 86 400 s and turned into an angle (360 deg per 86 400 s). A Julian date as one f64
-/// resolves about 5e-10 day (4e-5 s), 2e-7 deg of the angle.
-pub fn gmst(jd_ut1: f64) -> f64 {
-    let t = (jd_ut1 - 2_451_545.0) / 36_525.0;
-    let sec = 67_310.548_41 + (876_600.0 * 3600.0 + 8_640_184.812_866) * t + 0.093_104 * t * t
-        - 6.2e-6 * t * t * t;
-    (sec.rem_euclid(86_400.0) / 86_400.0 * TAU).rem_euclid(TAU)
-}
-
-/// Geodetic coordinates on the WGS-84 ellipsoid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Geodetic {
-    /// Geodetic latitude, rad, in [-pi/2, pi/2].
-    pub latitude: f64,
-    /// Longitude east of Greenwich, rad, in (-pi, pi].
-    pub longitude: f64,
-    /// Height above the ellipsoid along its normal, m.
-    pub altitude: f64,
-}
-
-impl Geodetic {
-    /// Latitude and longitude in degrees.
-    pub fn degrees(&self) -> (f64, f64) {
-        (self.latitude.to_degrees(), self.longitude.to_degrees())
-    }
-}
-
-/// First eccentricity squared of WGS-84, e^2 = f (2 - f).
-fn e2() -> f64 {
-    FLATTENING_EARTH * (2.0 - FLATTENING_EARTH)
-}
-
-/// Geodetic latitude (rad) and height (m) of a point at distance `rho` (m, >= 0) from the polar axis
-/// and `z` (m) along it: Vermeille's closed form (module documentation). The caller keeps the point
-/// outside [`GEODETIC_MIN_RADIUS`].
-fn latitude_height(rho: f64, z: f64) -> (f64, f64) {
-    let a = R_EQ_EARTH;
-    let e2 = e2();
-    let e4 = e2 * e2;
-    let p = (rho / a).powi(2);
-    let q = (1.0 - e2) * (z / a).powi(2);
-    let r = (p + q - e4) / 6.0;
-    let s = e4 * p * q / (4.0 * r * r * r);
-    let t = (1.0 + s + (s * (2.0 + s)).sqrt()).cbrt();
-    let u = r * (1.0 + t + 1.0 / t);
-    let v = (u * u + e4 * q).sqrt();
-    let w = e2 * (u + v - q) / (2.0 * v);
-    let k = (u + v + w * w).sqrt() - w;
-    let d = k * rho / (k + e2);
-    let dz = d.hypot(z);
-    let lat = 2.0 * z.atan2(d + dz);
-    let h = (k + e2 - 1.0) / k * dz;
-    (lat, h)
-}
-
-/// Geodetic latitude, longitude and height on WGS-84 of the ECEF position `r_ecef` (m), by Vermeille's
-/// exact closed form (module documentation). A point within [`GEODETIC_MIN_RADIUS`] of the centre is
-/// an error (the closed form holds outside the evolute; no such point is a flight's).
-pub fn geodetic(r_ecef: [f64; 3]) -> Result<Geodetic, ParamError> {
-    let [x, y, z] = r_ecef;
-    let rn = norm(r_ecef);
-    if !(rn.is_finite() && rn >= GEODETIC_MIN_RADIUS) {
-        return Err(ParamError::new(
-            "|r_ecef|",
-            rn,
-            format!(
-                "must be finite and at least {} m from the Earth's centre",
-                format_value(GEODETIC_MIN_RADIUS)
-            ),
-        ));
-    }
-    let (latitude, altitude) = latitude_height(x.hypot(y), z);
-    Ok(Geodetic {
-        latitude,
-        longitude: y.atan2(x),
-        altitude,
-    })
-}
-
-/// ECEF position (m) of the geodetic latitude `lat` (rad), longitude `lon` (rad) and height `h` (m)
-/// on WGS-84: with N = a / sqrt(1 - e^2 sin^2 lat), r = ((N + h) cos lat cos lon, (N + h) cos lat
-/// sin lon, (N (1 - e^2) + h) sin lat) (Vallado, 4th ed., eq. 3-7).
-pub fn ecef_from_geodetic(lat: f64, lon: f64, h: f64) -> [f64; 3] {
-    let e2 = e2();
-    let (sl, cl) = lat.sin_cos();
-    let n = R_EQ_EARTH / (1.0 - e2 * sl * sl).sqrt();
-    let (so, co) = lon.sin_cos();
-    [
-        (n + h) * cl * co,
-        (n + h) * cl * so,
-        (n * (1.0 - e2) + h) * sl,
-    ]
-}
-
-/// Geodetic height (m) on WGS-84 of the position `r` (m) of any frame in which the Earth's rotation
-/// axis is the unit vector `pole` (the height does not depend on the longitude). Within
-/// [`GEODETIC_MIN_RADIUS`] of the centre it is |r| - a (negative there), so that an event function
-/// built on it stays finite.
-pub fn geodetic_altitude(pole: [f64; 3], r: [f64; 3]) -> f64 {
-    let rn = norm(r);
-    if rn.is_nan() || rn < GEODETIC_MIN_RADIUS {
-        return rn - R_EQ_EARTH;
-    }
-    let z = dot(r, pole);
-    let rho = (rn * rn - z * z).max(0.0).sqrt();
-    latitude_height(rho, z).1
 }
 
 /// Osculating two-body elements of a state (closed form).
@@ -432,8 +153,9 @@ pub fn osculating(mu: f64, r: [f64; 3], v: [f64; 3]) -> Result<Elements, Release
 pub struct FreeBody {
     /// Gravitational parameter mu, m^3/s^2.
     pub mu: f64,
-    /// J2 (if `env.j2 != 0`), the atmosphere and the Earth's rotation; its `pole` is replaced by the
-    /// frame's ([`EarthFrame::pole`]) in [`propagate`], so that the two cannot disagree. Its
+    /// J2 (if `env.j2 != 0`), the atmosphere and the Earth's rotation; its `pole` (and NRLMSISE-00's
+    /// frame) is replaced by the frame's ([`Environment::with_frame`]) in [`propagate`], so that the two
+    /// cannot disagree. Its
     /// `body_cda` and `tether` are not used (the body's C_d A is [`Self::cda`]).
     pub env: Environment,
     /// C_d A of the body, m^2 (>= 0; 0: no drag).
@@ -558,9 +280,7 @@ pub fn propagate(
     crate::params::finite("env.j2", body.env.j2)?;
     crate::params::positive("env.r_eq", body.env.r_eq)?;
     crate::params::finite("env.earth_rate", body.env.earth_rate)?;
-    if let Atmosphere::Exponential { scale } = body.env.atmosphere {
-        crate::params::positive("env.atmosphere.scale", scale)?;
-    }
+    body.env.atmosphere.validate()?;
     frame.validate()?;
     let h_int = crate::params::positive("interface_altitude", stop.interface_altitude)?;
     crate::params::finite("t0", t0)?;
@@ -581,10 +301,7 @@ pub fn propagate(
     for (k, c) in v0.iter().enumerate() {
         crate::params::finite(&format!("v0[{k}]"), *c)?;
     }
-    let env = Environment {
-        pole: frame.pole(),
-        ..body.env
-    };
+    let env = body.env.with_frame(frame);
     let pole = env.pole;
     let h0 = geodetic_altitude(pole, r0);
     if h0.is_nan() || h0 <= h_int {
@@ -610,7 +327,7 @@ pub fn propagate(
         }
     };
     let energy0 = energy(r0, v0);
-    let rhs = |_t: f64, y: &[f64], dy: &mut [f64]| {
+    let rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
         let r = [y[0], y[1], y[2]];
         let v = [y[3], y[4], y[5]];
         let rn = norm(r);
@@ -622,7 +339,7 @@ pub fn propagate(
         }
         let mut dw = 0.0;
         if drag {
-            let f = env.body_drag(cda, r, v);
+            let f = env.body_drag(t, cda, r, v);
             let ad = [f[0] / mass, f[1] / mass, f[2] / mass];
             a = [a[0] + ad[0], a[1] + ad[1], a[2] + ad[2]];
             dw = -dot(ad, v);
@@ -989,31 +706,5 @@ mod tests {
         }
         assert!(osculating(MU, [0.0; 3], [0.0, 7e3, 0.0]).is_err());
         assert!(osculating(-1.0, r, [0.0, 7e3, 0.0]).is_err());
-    }
-
-    /// Calendar inputs outside their ranges are errors naming the field.
-    #[test]
-    fn julian_date_rejects_bad_calendar_inputs() {
-        for (field, res) in [
-            ("year", julian_date(1850, 1, 1, 0, 0, 0.0)),
-            ("month", julian_date(2000, 13, 1, 0, 0, 0.0)),
-            ("month", julian_date(1900, 2, 1, 0, 0, 0.0)),
-            ("day", julian_date(2000, 1, 0, 0, 0, 0.0)),
-            ("hour", julian_date(2000, 1, 1, 24, 0, 0.0)),
-            ("minute", julian_date(2000, 1, 1, 0, 60, 0.0)),
-            ("second", julian_date(2000, 1, 1, 0, 0, f64::NAN)),
-        ] {
-            assert_eq!(res.unwrap_err().field, field);
-        }
-        // J2000.0 = 2000 January 1 12:00 = JD 2 451 545.0 exactly (the definition of the epoch)
-        assert_eq!(julian_date(2000, 1, 1, 12, 0, 0.0).unwrap(), 2_451_545.0);
-    }
-
-    /// A point near the centre is refused by `geodetic`, and the altitude function stays finite there.
-    #[test]
-    fn geodetic_refuses_the_centre() {
-        assert!(geodetic([10.0, 0.0, 0.0]).is_err());
-        assert!(geodetic([f64::NAN, 0.0, 0.0]).is_err());
-        assert!(geodetic_altitude([0.0, 0.0, 1.0], [10.0, 0.0, 0.0]).is_finite());
     }
 }

@@ -6,7 +6,8 @@
 
 use super::limits::{check, Range, RADIUS_KM};
 use crate::chain::environment::{
-    pole_in_orbit_frame, Atmosphere, Environment, TetherDrag, OMEGA_EARTH, R_EQ_EARTH,
+    pole_in_orbit_frame, Atmosphere, Environment, Msis, MsisEvaluation, SpaceWeather, TetherDrag,
+    AP_RANGE, F107_RANGE_SFU, OMEGA_EARTH, R_EQ_EARTH,
 };
 use crate::chain::forces::KeplerOrbit;
 use crate::params::{Orbit, ParamError, SystemParams};
@@ -34,6 +35,20 @@ pub enum AtmosphereName {
     None,
     /// Vallado's piecewise-exponential table (`chain::environment`).
     Exponential,
+    /// NRLMSISE-00 under constant space weather (`chain::environment::Msis`): needs `f107_sfu`,
+    /// `f107a_sfu`, `ap` and `epoch_utc`.
+    Nrlmsise00,
+}
+
+/// How a chain's drag evaluates NRLMSISE-00, as named in `[environment] msis_evaluation`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MsisEvaluationName {
+    /// At every segment and body (the reference).
+    PerPoint,
+    /// Three evaluations per right-hand side, ln rho interpolated in the height (the default).
+    #[default]
+    Profile,
 }
 
 /// `[environment]`: forces beyond the central field (all off by default).
@@ -48,12 +63,24 @@ pub struct EnvironmentSection {
     /// km (default 6378.137, WGS-84).
     #[serde(default = "default_r_eq")]
     pub J2_radius_km: f64,
-    /// The air density: "none" (default) or "exponential".
+    /// The air density: "none" (default), "exponential" or "nrlmsise00".
     #[serde(default)]
     pub atmosphere: AtmosphereName,
     /// Factor on the exponential table's density (default 1: its mean).
     #[serde(default = "default_one")]
     pub density_scale: f64,
+    /// NRLMSISE-00: F10.7 of the previous day, solar flux units (1e-22 W m^-2 Hz^-1), in [60, 400].
+    pub f107_sfu: Option<f64>,
+    /// NRLMSISE-00: the 81-day centred mean of F10.7, sfu, in [60, 400].
+    pub f107a_sfu: Option<f64>,
+    /// NRLMSISE-00: the daily Ap index (dimensionless), in [0, 400].
+    pub ap: Option<f64>,
+    /// NRLMSISE-00: the epoch of t = 0 as UTC "YYYY-MM-DDTHH:MM:SS" (UT1 - UTC neglected, < 0.9 s): the
+    /// day of the year, the UT and with `[initial_orbit]` the place under the chain.
+    pub epoch_utc: Option<String>,
+    /// NRLMSISE-00 in a chain's drag: "profile" (default) or "per_point".
+    #[serde(default)]
+    pub msis_evaluation: MsisEvaluationName,
     /// Rotation rate of the Earth and its atmosphere, rad/s (default 7.292115e-5).
     #[serde(default = "default_earth_rate")]
     pub earth_rate_rad_per_s: f64,
@@ -88,8 +115,9 @@ pub struct InitialOrbitSection {
     #[serde(default)]
     pub inclination_deg: f64,
     /// Right ascension of the ascending node, deg (default 0). It enters neither the zonal field nor
-    /// the altitude-only atmosphere (both symmetric about the Earth's axis): accepted for a complete
-    /// orbit description, without effect on the run.
+    /// the altitude-only table (both symmetric about the Earth's axis); with `atmosphere =
+    /// "nrlmsise00"` it places the orbit in longitude and local time, and in a mission the capsule's
+    /// longitude.
     #[serde(default)]
     pub node_deg: f64,
     /// Argument of perigee, deg (default 0).
@@ -98,6 +126,40 @@ pub struct InitialOrbitSection {
     /// True anomaly at separation (t = 0), deg (default 0).
     #[serde(default)]
     pub true_anomaly_deg: f64,
+}
+
+/// A UTC time "YYYY-MM-DDTHH:MM:SS" (seconds may have a fraction; a trailing "Z" is allowed) as
+/// (year, month, day, hour, minute, second), with the year in 1900..=2100, the month in 1..=12, the day
+/// in 1..=31, the hour below 24, the minute below 60 and the second in [0, 61); None otherwise. The one
+/// parser of `[environment] epoch_utc` and `[release] epoch_utc`.
+pub fn parse_utc(s: &str) -> Option<(i32, u32, u32, u32, u32, f64)> {
+    let s = s.strip_suffix('Z').unwrap_or(s);
+    let (date, time) = s.split_once('T')?;
+    let d: Vec<&str> = date.split('-').collect();
+    let t: Vec<&str> = time.split(':').collect();
+    if d.len() != 3 || t.len() != 3 {
+        return None;
+    }
+    let (y, mo, da) = (d[0].parse().ok()?, d[1].parse().ok()?, d[2].parse().ok()?);
+    let (h, mi, se): (u32, u32, f64) = (t[0].parse().ok()?, t[1].parse().ok()?, t[2].parse().ok()?);
+    let ok = (1900..=2100).contains(&y)
+        && (1..=12).contains(&mo)
+        && (1..=31).contains(&da)
+        && h < 24
+        && mi < 60
+        && (0.0..61.0).contains(&se);
+    ok.then_some((y, mo, da, h, mi, se))
+}
+
+/// The epoch of `key` (as written) parsed by [`parse_utc`], or the error naming the key and the form.
+pub fn epoch_of(key: &str, written: &str) -> Result<(i32, u32, u32, u32, u32, f64), ParamError> {
+    parse_utc(written).ok_or_else(|| {
+        ParamError::choice(
+            key,
+            written.to_string(),
+            "must be a UTC time \"YYYY-MM-DDTHH:MM:SS\" between 1900 and 2100",
+        )
+    })
 }
 
 /// Refuse `[chain]`, `[environment]` and `[initial_orbit]` in a scenario that is not a chain scenario: the nominal
@@ -136,6 +198,10 @@ pub const EARTH_RATE: Range = Range::closed(-1e-3, 1e-3);
 pub const CD: Range = Range::closed(0.0, 10.0);
 /// Tether diameter, mm.
 pub const DIAMETER_MM: Range = Range::closed(0.0, 100.0);
+/// F10.7 daily and 81-day mean, sfu ([`F107_RANGE_SFU`]: the space age's record with a margin).
+pub const F107_SFU: Range = Range::closed(F107_RANGE_SFU.0, F107_RANGE_SFU.1);
+/// Daily Ap ([`AP_RANGE`]: the index's whole scale).
+pub const AP: Range = Range::closed(AP_RANGE.0, AP_RANGE.1);
 /// Ballistic coefficient, m^2/kg (a sheet of paper is about 10).
 pub const CDA_PER_M: Range = Range::closed(0.0, 100.0);
 /// Eccentricity: bound orbits.
@@ -163,6 +229,7 @@ pub fn convert(
     let mut kepler = None;
     let mut u0 = 0.0;
     let mut inc = 0.0;
+    let mut node = 0.0;
     if let Some(io) = initial {
         let (a, e) = match (io.perigee_altitude_km, io.apogee_altitude_km, io.a_km, io.e) {
             (Some(hp), Some(ha), None, None) => {
@@ -217,7 +284,7 @@ pub fn convert(
             "an inclination",
         )?
         .to_radians();
-        check("initial_orbit.node_deg", io.node_deg, ANGLE_DEG, "an angle")?;
+        node = check("initial_orbit.node_deg", io.node_deg, ANGLE_DEG, "an angle")?.to_radians();
         let w = check(
             "initial_orbit.perigee_argument_deg",
             io.perigee_argument_deg,
@@ -285,6 +352,28 @@ pub fn convert(
             CDA_PER_M,
             "a ballistic coefficient",
         )?;
+        if s.atmosphere != AtmosphereName::Nrlmsise00 {
+            for (key, v) in [
+                ("environment.f107_sfu", s.f107_sfu),
+                ("environment.f107a_sfu", s.f107a_sfu),
+                ("environment.ap", s.ap),
+            ] {
+                if let Some(v) = v {
+                    return Err(ParamError::new(
+                        key,
+                        v,
+                        "applies only with environment.atmosphere = \"nrlmsise00\"",
+                    ));
+                }
+            }
+            if let Some(e) = &s.epoch_utc {
+                return Err(ParamError::choice(
+                    "environment.epoch_utc",
+                    e.clone(),
+                    "applies only with environment.atmosphere = \"nrlmsise00\"",
+                ));
+            }
+        }
         out.atmosphere = match s.atmosphere {
             AtmosphereName::None => {
                 for (key, v) in [
@@ -296,13 +385,71 @@ pub fn convert(
                         return Err(ParamError::new(
                             key,
                             v,
-                            "applies only with environment.atmosphere = \"exponential\"",
+                            "applies only with environment.atmosphere = \"exponential\" or \"nrlmsise00\"",
                         ));
                     }
                 }
                 Atmosphere::None
             }
             AtmosphereName::Exponential => Atmosphere::Exponential { scale },
+            AtmosphereName::Nrlmsise00 => {
+                if scale != 1.0 {
+                    return Err(ParamError::new(
+                        "environment.density_scale",
+                        scale,
+                        "applies only with environment.atmosphere = \"exponential\" (NRLMSISE-00's \
+                         activity is set by f107_sfu, f107a_sfu and ap)",
+                    ));
+                }
+                let need = |key: &str, v: Option<f64>| {
+                    v.ok_or_else(|| {
+                        ParamError::choice(
+                            key,
+                            "(not given)",
+                            "is required with environment.atmosphere = \"nrlmsise00\"",
+                        )
+                    })
+                };
+                let f107 = check(
+                    "environment.f107_sfu",
+                    need("environment.f107_sfu", s.f107_sfu)?,
+                    F107_SFU,
+                    "the daily F10.7 of the space age, with a margin",
+                )?;
+                let f107a = check(
+                    "environment.f107a_sfu",
+                    need("environment.f107a_sfu", s.f107a_sfu)?,
+                    F107_SFU,
+                    "the 81-day mean F10.7",
+                )?;
+                let ap = check(
+                    "environment.ap",
+                    need("environment.ap", s.ap)?,
+                    AP,
+                    "the daily Ap index's scale",
+                )?;
+                let written = s.epoch_utc.as_deref().ok_or_else(|| {
+                    ParamError::choice(
+                        "environment.epoch_utc",
+                        "(not given)",
+                        "is required with environment.atmosphere = \"nrlmsise00\": the model needs the \
+                         day of the year, the UT and the place of the chain (\"YYYY-MM-DDTHH:MM:SS\", UTC)",
+                    )
+                })?;
+                let epoch = epoch_of("environment.epoch_utc", written)?;
+                let evaluation = match s.msis_evaluation {
+                    MsisEvaluationName::PerPoint => MsisEvaluation::PerPoint,
+                    MsisEvaluationName::Profile => MsisEvaluation::Profile,
+                };
+                Atmosphere::Nrlmsise00(Msis::new(
+                    SpaceWeather { f107, f107a, ap },
+                    epoch,
+                    inc,
+                    node,
+                    u0,
+                    evaluation,
+                )?)
+            }
         };
         out.tether = (dia > 0.0 && cd > 0.0).then_some(TetherDrag { cd, diameter: dia });
         out.body_cda = [b1 * sys.m1_0(), b2 * sys.m2()];

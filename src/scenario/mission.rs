@@ -20,6 +20,7 @@
 //! brake's force, above the tension to hold); `constant_tension`: `F_N`. A key of another law is an
 //! error naming it.
 
+use super::environment::{epoch_of, parse_utc};
 use super::limits::*;
 use super::schema::{ScenarioFile, ScenarioKind};
 use super::{value_err, ChainScenario, Scenario, ScenarioError};
@@ -272,26 +273,6 @@ pub fn check_kind(file: &ScenarioFile) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-/// Parse "YYYY-MM-DDTHH:MM:SS" (an optional trailing "Z") into its six fields.
-fn parse_utc(s: &str) -> Option<(i32, u32, u32, u32, u32, f64)> {
-    let s = s.strip_suffix('Z').unwrap_or(s);
-    let (date, time) = s.split_once('T')?;
-    let d: Vec<&str> = date.split('-').collect();
-    let t: Vec<&str> = time.split(':').collect();
-    if d.len() != 3 || t.len() != 3 {
-        return None;
-    }
-    let (y, mo, da) = (d[0].parse().ok()?, d[1].parse().ok()?, d[2].parse().ok()?);
-    let (h, mi, se): (u32, u32, f64) = (t[0].parse().ok()?, t[1].parse().ok()?, t[2].parse().ok()?);
-    let ok = (1900..=2100).contains(&y)
-        && (1..=12).contains(&mo)
-        && (1..=31).contains(&da)
-        && h < 24
-        && mi < 60
-        && (0.0..61.0).contains(&se);
-    ok.then_some((y, mo, da, h, mi, se))
 }
 
 impl Scenario {
@@ -620,13 +601,23 @@ impl Scenario {
             "the longest propagation",
         )?;
         let rtol = check("release.rtol", r.rtol, RTOL, "relative tolerance")?;
-        let (y, mo, d, hh, mi, se) = parse_utc(&r.epoch_utc).ok_or_else(|| {
-            ParamError::choice(
-                "release.epoch_utc",
-                r.epoch_utc.clone(),
-                "must be a UTC time \"YYYY-MM-DDTHH:MM:SS\" between 1900 and 2100",
-            )
-        })?;
+        let (y, mo, d, hh, mi, se) = epoch_of("release.epoch_utc", &r.epoch_utc)?;
+        // NRLMSISE-00's epoch (the chain's air) and the release's (the capsule's frame) are one t = 0
+        if let Some(env_epoch) = self
+            .file
+            .environment
+            .as_ref()
+            .and_then(|e| e.epoch_utc.as_deref())
+            .and_then(parse_utc)
+        {
+            if env_epoch != (y, mo, d, hh, mi, se) {
+                return Err(ParamError::choice(
+                    "release.epoch_utc",
+                    r.epoch_utc.clone(),
+                    "must be the same instant as environment.epoch_utc (both are the epoch of t = 0)",
+                ));
+            }
+        }
         let io = self.file.initial_orbit.as_ref();
         let inclination = io.map_or(0.0, |o| o.inclination_deg).to_radians();
         let node = io.map_or(0.0, |o| o.node_deg).to_radians();
