@@ -50,7 +50,10 @@
 //! model's own convention lst = UT / 3600 + lon / 15 h (the documentation of NRLMSISE-00: the model
 //! was fitted with this relation, and its inputs are inconsistent without it). The day of the year is
 //! an integer of the model, so the density steps once a day at 0 h UT (by the annual terms: a few 1e-4
-//! relative). Heights below 0 km are taken as 0 km (no chain or capsule goes there).
+//! relative). The crate's model is checked from 100 km to 1000 km ([`MSIS_MIN_ALTITUDE`]): below 72.5 km
+//! its lower atmosphere is wrong (a density constant at ~8e-5 kg/m^3 from 0 to 72.5 km, against the
+//! model's 1.26 kg/m^3 at sea level; `tests/val_msis.rs`), so the scenarios refuse NRLMSISE-00 where a
+//! chain or a capsule could go below 100 km. Heights below 0 km are taken as 0 km.
 //!
 //! A chain's drag calls the density at every segment and body: [`MsisEvaluation::PerPoint`] does so
 //! (the reference); [`MsisEvaluation::Profile`] evaluates the model three times per right-hand side, at
@@ -69,6 +72,9 @@ use super::earth::{
 };
 pub use super::earth::{FLATTENING_EARTH, OMEGA_EARTH, R_EQ_EARTH};
 use crate::params::ParamError;
+
+/// Gravitational J2 of the Earth (EGM-96 / WGS-84 value, unnormalised), dimensionless.
+pub const J2_EARTH: f64 = 1.082_626_68e-3;
 
 /// Vallado's exponential atmosphere (Table 8-4): base altitude h_0 (km), density at the base rho_0
 /// (kg/m^3) and scale height H (km).
@@ -157,6 +163,10 @@ impl Atmosphere {
         }
     }
 }
+
+/// Lowest geodetic height at which the NRLMSISE-00 of the crate is used, m (100 km: its lowest checked
+/// reference case; below 72.5 km it is wrong, module documentation).
+pub const MSIS_MIN_ALTITUDE: f64 = 100e3;
 
 /// Allowed F10.7 (daily and 81-day mean), solar flux units (1 sfu = 1e-22 W m^-2 Hz^-1): [60, 400].
 /// The recorded daily values of the space age lie in about [63, 370] (the 81-day mean in [65, 250]);

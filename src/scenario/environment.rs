@@ -7,7 +7,7 @@
 use super::limits::{check, Range, RADIUS_KM};
 use crate::chain::environment::{
     pole_in_orbit_frame, Atmosphere, Environment, Msis, MsisEvaluation, SpaceWeather, TetherDrag,
-    AP_RANGE, F107_RANGE_SFU, OMEGA_EARTH, R_EQ_EARTH,
+    AP_RANGE, F107_RANGE_SFU, MSIS_MIN_ALTITUDE, OMEGA_EARTH, R_EQ_EARTH,
 };
 use crate::chain::forces::KeplerOrbit;
 use crate::params::{Orbit, ParamError, SystemParams};
@@ -441,6 +441,23 @@ pub fn convert(
                     MsisEvaluationName::PerPoint => MsisEvaluation::PerPoint,
                     MsisEvaluationName::Profile => MsisEvaluation::Profile,
                 };
+                // the lowest the chain can go: the initial perigee (or the circular orbit) less the
+                // tether's final length
+                let r_low = kepler.map_or(orbit.radius(), |k: KeplerOrbit| k.a * (1.0 - k.e));
+                let lowest = r_low - r_e - l_end;
+                if lowest < MSIS_MIN_ALTITUDE {
+                    return Err(ParamError::choice(
+                        "environment.atmosphere",
+                        "nrlmsise00",
+                        format!(
+                            "needs the chain above {} km (NRLMSISE-00 of the crate is checked from \
+                             100 km up): its lowest point (perigee altitude less the tether's final \
+                             length) is {} km",
+                            crate::params::format_value(MSIS_MIN_ALTITUDE * 1e-3),
+                            crate::params::format_value(lowest * 1e-3)
+                        ),
+                    ));
+                }
                 Atmosphere::Nrlmsise00(Msis::new(
                     SpaceWeather { f107, f107a, ap },
                     epoch,

@@ -594,6 +594,22 @@ impl Scenario {
             Range::above(0.0, 1e4),
             "above the ellipsoid",
         )?;
+        let msis = self
+            .file
+            .environment
+            .as_ref()
+            .is_some_and(|e| e.atmosphere == super::environment::AtmosphereName::Nrlmsise00);
+        let msis_min_km = crate::chain::environment::MSIS_MIN_ALTITUDE * 1e-3;
+        if msis && h < msis_min_km {
+            return Err(ParamError::new(
+                "release.interface_altitude_km",
+                h,
+                format!(
+                    "must be at least {msis_min_km} km with environment.atmosphere = \"nrlmsise00\" \
+                     (NRLMSISE-00 of the crate is checked from 100 km up; below 72.5 km it is wrong)"
+                ),
+            ));
+        }
         let t_max = check(
             "release.t_max_s",
             r.t_max_s,
