@@ -336,3 +336,50 @@ fn bad_phases_are_refused_naming_the_key() {
     let m = ms.mission().err().unwrap().to_string();
     assert!(m.contains("at least one [[phase]]"), "{m}");
 }
+
+/// NRLMSISE-00 in a mission: `[environment] epoch_utc` and `[release] epoch_utc` are both the epoch of
+/// t = 0, so a mission whose two differ is refused naming the release's key; with the same instant the
+/// chain's environment (which the capsule's flight takes, `release_capsule`) is NRLMSISE-00; an
+/// interface below 100 km is refused (the crate's model is checked from 100 km up).
+#[test]
+fn nrlmsise00_mission_epochs_agree_and_the_capsule_takes_the_air() {
+    use tether_deploy::chain::environment::Atmosphere;
+    let env = "[environment]\natmosphere = \"nrlmsise00\"\nf107_sfu = 120.0\nf107a_sfu = 130.0\nap = 8.0\n\
+               epoch_utc = \"2030-03-20T12:00:00\"\ntether_diameter_mm = 0.5\n";
+    let rel = |epoch: &str, interface: f64| {
+        format!(
+            "\n[release]\nmass_kg = 3.0\nCdA_m2 = 0.1\ninterface_altitude_km = {interface}\nt_max_s = \
+             20000.0\nepoch_utc = \"{epoch}\"\n"
+        )
+    };
+    let err = |text: String| match load(&text).mission() {
+        Ok(_) => "accepted".to_string(),
+        Err(e) => e.to_string(),
+    };
+    let m = err(mission_text("mission", PHASES, env) + &rel("2030-03-20T12:00:01", 120.0));
+    assert!(
+        m.contains("release.epoch_utc") && m.contains("environment.epoch_utc"),
+        "{m}"
+    );
+    let m = err(mission_text("mission", PHASES, env) + &rel("2030-03-20T12:00:00", 80.0));
+    assert!(
+        m.contains("release.interface_altitude_km") && m.contains("100"),
+        "{m}"
+    );
+    let ms = load(&(mission_text("mission", PHASES, env) + &rel("2030-03-20T12:00:00", 120.0)))
+        .mission()
+        .unwrap();
+    match ms.mission.first.spec.params.env.atmosphere {
+        Atmosphere::Nrlmsise00(m) => {
+            assert_eq!(
+                (m.weather.f107, m.weather.f107a, m.weather.ap),
+                (120.0, 130.0, 8.0)
+            );
+            assert_eq!(
+                (m.epoch.year, m.epoch.day_of_year, m.epoch.ut_seconds),
+                (2030, 79, 43_200.0)
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}

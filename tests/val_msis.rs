@@ -14,11 +14,15 @@ use tether_deploy::chain::environment::{
 use tobari::nrlmsise00::{Nrlmsise00, Nrlmsise00Input};
 use tobari::space_weather::ConstantWeather;
 
-/// The inputs of the 17 test cases of the NRLMSISE-00 C release (Dominik Brodowski's port of the NRL
+/// One case's inputs: (day of the year, UT s, altitude km, latitude deg, longitude deg, lst h,
+/// F10.7a, F10.7, Ap).
+type Case = (u32, f64, f64, f64, f64, f64, f64, f64, f64);
+
+/// The inputs of the first 15 of the 17 test cases of the NRLMSISE-00 C release (Dominik Brodowski's port of the NRL
 /// Fortran, release 20041227, its test program `nrlmsise-00_test.c`): day of the year, UT seconds,
 /// altitude km, geodetic latitude and longitude deg, local solar time h, F10.7a, F10.7, daily Ap. Every
 /// case is case 1 (172, 29000, 400, 60, -70, 16, 150, 150, 4) with one input changed.
-const CASES: [(u32, f64, f64, f64, f64, f64, f64, f64, f64); 15] = [
+const CASES: [Case; 15] = [
     (172, 29000.0, 400.0, 60.0, -70.0, 16.0, 150.0, 150.0, 4.0),
     (81, 29000.0, 400.0, 60.0, -70.0, 16.0, 150.0, 150.0, 4.0),
     (172, 75000.0, 1000.0, 60.0, -70.0, 16.0, 150.0, 150.0, 4.0),

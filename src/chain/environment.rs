@@ -49,8 +49,8 @@
 //! UT seconds of t come from the epoch of t = 0 ([`MsisEpoch`]), and the local solar time is the
 //! model's own convention lst = UT / 3600 + lon / 15 h (the documentation of NRLMSISE-00: the model
 //! was fitted with this relation, and its inputs are inconsistent without it). The day of the year is
-//! an integer of the model, so the density steps once a day at 0 h UT (by the annual terms: a few 1e-4
-//! relative). The crate's model is checked from 100 km to 1000 km ([`MSIS_MIN_ALTITUDE`]): below 72.5 km
+//! an integer of the model, so the density steps once a day at 0 h UT (one day's share of the annual
+//! and semiannual variations: estimated at up to ~1e-2 relative, not measured). The crate's model is checked from 100 km to 1000 km ([`MSIS_MIN_ALTITUDE`]): below 72.5 km
 //! its lower atmosphere is wrong (a density constant at ~8e-5 kg/m^3 from 0 to 72.5 km, against the
 //! model's 1.26 kg/m^3 at sea level; `tests/val_msis.rs`), so the scenarios refuse NRLMSISE-00 where a
 //! chain or a capsule could go below 100 km. Heights below 0 km are taken as 0 km.
