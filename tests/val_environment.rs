@@ -612,6 +612,29 @@ fn val_environment_refusals_name_the_key() {
     assert_eq!(try_case("esdirk34", drag), "");
 }
 
+/// In a build without the cargo feature `nrlmsise00` (the default), `atmosphere = "nrlmsise00"` with
+/// every key it needs is refused naming the key and saying how to get the model, not ignored.
+#[cfg(not(feature = "nrlmsise00"))]
+#[test]
+fn val_environment_nrlmsise00_needs_its_cargo_feature() {
+    let base = std::fs::read_to_string(common::case_path("chain_law24_fig5a.toml")).unwrap();
+    let cut = base.find("[monte_carlo]").unwrap();
+    let text = base[..cut].to_string()
+        + "\n[environment]\natmosphere = \"nrlmsise00\"\nf107_sfu = 120.0\nf107a_sfu = 130.0\nap = 8.0\n\
+           epoch_utc = \"2030-03-20T12:00:00\"\ntether_diameter_mm = 0.5\n";
+    let msg = match tether_deploy::scenario::Scenario::parse("x.toml", &text)
+        .unwrap()
+        .chain()
+    {
+        Ok(_) => String::new(),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        msg.contains("environment.atmosphere") && msg.contains("--features nrlmsise00"),
+        "{msg:?}"
+    );
+}
+
 #[test]
 fn val_environment_sections_outside_a_chain_scenario_are_errors() {
     // A nominal or ve_curves scenario with [chain], [environment] or [initial_orbit] would ignore the section:

@@ -50,8 +50,9 @@ use crate::solver::{integrate, Control, Events, Settings, SolverError, StopReaso
 pub struct FreePiece {
     /// Gravitational parameter mu, m^3/s^2.
     pub mu: f64,
-    /// J2, the atmosphere, the Earth's rotation and the tether's drag (`env.tether`); its `pole` is
-    /// replaced by the frame's ([`EarthFrame::pole`]) and its `body_cda` is not used (the end body's
+    /// J2, the atmosphere, the Earth's rotation and the tether's drag (`env.tether`); its `pole` (and an
+    /// NRLMSISE-00 atmosphere's frame) is replaced by the frame's ([`Environment::with_frame`]) and its
+    /// `body_cda` is not used (the end body's
     /// C_d A is [`Self::end_cda`]).
     pub env: Environment,
     /// Axial stiffness c = EA of the tether, N (eq. 30).
@@ -109,9 +110,7 @@ impl FreePiece {
         crate::params::finite("env.j2", self.env.j2)?;
         crate::params::positive("env.r_eq", self.env.r_eq)?;
         crate::params::finite("env.earth_rate", self.env.earth_rate)?;
-        if let Atmosphere::Exponential { scale } = self.env.atmosphere {
-            crate::params::positive("env.atmosphere.scale", scale)?;
-        }
+        self.env.atmosphere.validate()?;
         Ok(())
     }
 }
@@ -263,10 +262,7 @@ pub fn propagate_piece(
     if !(rtol.is_finite() && (1e-14..=1e-3).contains(&rtol)) {
         return Err(ParamError::new("rtol", rtol, "must be in [1e-14, 1e-3]").into());
     }
-    let env = Environment {
-        pole: frame.pole(),
-        ..piece.env
-    };
+    let env = piece.env.with_frame(frame);
     let pole = env.pole;
     let b = n - 1;
     let h0 = geodetic_altitude(pole, r0[b]);
@@ -317,7 +313,7 @@ pub fn propagate_piece(
     };
     let energy0 = model.energy(&y);
     let h_axis0 = model.axial_momentum(&y);
-    let rhs = |_t: f64, y: &[f64], dy: &mut [f64]| model.rhs(y, dy);
+    let rhs = |t: f64, y: &[f64], dy: &mut [f64]| model.rhs(t, y, dy);
     let nroots = if stop.at_perigee { 2 } else { 1 };
     let roots = |_t: f64, y: &[f64], g: &mut [f64]| {
         g[0] = geodetic_altitude(pole, [y[0], y[1], y[2]]) - h_int;
@@ -539,7 +535,7 @@ impl Model<'_> {
             .fold(0.0, f64::max)
     }
 
-    fn rhs(&self, y: &[f64], dy: &mut [f64]) {
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         let n = self.piece.n();
         let b = n - 1;
         let masses = &self.piece.masses;
@@ -567,7 +563,7 @@ impl Model<'_> {
             for k in 0..n - 1 {
                 let (ra, va) = (self.position(y, k), self.velocity(y, k));
                 let (rc, vc) = (self.position(y, k + 1), self.velocity(y, k + 1));
-                let fs = self.env.segment_drag(ra, va, rc, vc);
+                let fs = self.env.segment_drag(t, ra, va, rc, vc);
                 for j in 0..3 {
                     f[k][j] += 0.5 * fs[j];
                     f[k + 1][j] += 0.5 * fs[j];
@@ -576,7 +572,7 @@ impl Model<'_> {
             }
             if self.piece.end_cda > 0.0 {
                 let vb = self.velocity(y, b);
-                let fb = self.env.body_drag(self.piece.end_cda, rb, vb);
+                let fb = self.env.body_drag(t, self.piece.end_cda, rb, vb);
                 for j in 0..3 {
                     f[b][j] += fb[j];
                 }
