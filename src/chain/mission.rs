@@ -14,6 +14,9 @@
 //!   boundary-value problem ([`RelayProblem::solve_t_n`]): the program stops with L' = 0 at L_end.
 //!   This is an on-board re-plan at each phase: the designed program starts where the chain is, not where
 //!   the previous program ended.
+//! - [`PhaseLaw::TensionTable`]: a prescribed program, the nominal tension given as a table of time
+//!   ([`TabulatedTension`]); its nominal program is built and tracked as for the two laws above, from
+//!   the chain's state at the phase's start.
 //! - [`PhaseLaw::Constant`]: the brake at a constant force F. While the mechanism moves it brakes with F;
 //!   when the rate falls to zero it holds (mode `Locked`) until the tension of the first link exceeds F.
 //!   A hold with the brake locked is this law with F above every tension the phase sees (the brake's
@@ -37,7 +40,7 @@ use super::simulate::{
     fly_leg, mode_for, start_state, ChainError, ChainRun, ChainState, Leg, Sample,
 };
 use crate::control::feedback::Feedback;
-use crate::control::laws::{Law24, Relay27, TensionLaw};
+use crate::control::laws::{Law24, Relay27, TabulatedTension, TensionLaw};
 use crate::control::program::{NominalProgram, ProgramSpec, StopCondition};
 use crate::control::sampled::Floor;
 use crate::design::relay::{RelayError, RelayProblem};
@@ -79,6 +82,17 @@ pub enum PhaseLaw {
         /// the program stops at the in-plane angle theta_end (rad)
         /// ([`RelayProblem::solve_f_min_for_angle`]).
         angle: Option<(f64, f64)>,
+    },
+    /// A prescribed nominal tension: the table (`t`, `tension`) of a [`TabulatedTension`] (times in s
+    /// from the phase's start, strictly increasing, the first 0; tensions in N, >= 0; piecewise linear,
+    /// held at the last value after the table). The nominal program integrates (20)-(22) under it from
+    /// the chain's state at the phase's start and stops when L' falls through 0 (as the relay's), and
+    /// the chain tracks it with the feedback (23).
+    TensionTable {
+        /// The rows' times from the phase's start, s.
+        t: Vec<f64>,
+        /// The rows' tensions, N.
+        tension: Vec<f64>,
     },
     /// The brake at a constant force, N (a hold when it exceeds the tension).
     Constant {
@@ -143,8 +157,8 @@ pub struct PhaseRecord {
     pub t_end: f64,
     /// The state the phase started from, as the nominal model sees it (measured on the chain).
     pub start: NominalState,
-    /// The designed program's parameters (law (24): a, b; relay: F_min, F_max, t_n), empty for a
-    /// constant brake; the program's end time, s (None for a constant brake).
+    /// The designed program's parameters ([`TensionLaw::parameters`]: law (24): a, b, L_end; relay:
+    /// F_min, F_max, t_n; tension table: its rows, end and tensions), the force for a constant brake.
     pub design: Vec<(&'static str, f64)>,
     /// End time of the designed program, s.
     pub program_end: Option<f64>,
@@ -500,6 +514,9 @@ pub fn fly_phase(
                 Relay27::new(f_min, *f_max, sol.end.t_n).map_err(verr)?,
             ))
         }
+        PhaseLaw::TensionTable { t, tension } => Some(Box::new(
+            TabulatedTension::new(t_start, t.clone(), tension.clone()).map_err(verr)?,
+        )),
         PhaseLaw::Constant { force } => {
             crate::params::non_negative("F", *force).map_err(verr)?;
             None

@@ -233,3 +233,167 @@ impl TensionLaw for Relay27 {
         1
     }
 }
+
+/// A prescribed nominal tension given as a table (issue 16, the `tension_table` phase of a mission):
+/// F_n(t) piecewise linear in time through the rows (t_0 + t_k, F_k), k = 0..n-1, and held at the last
+/// value F_{n-1} after the table's end. The table's times are counted from its start `t0` (s, absolute:
+/// the start of the phase it drives, as the relay's t_n of (27) is absolute); before `t0` the first
+/// interval is extended linearly (a program never asks for it).
+///
+/// Not a law of the paper: a user's program of the tension, integrated by the nominal model (20)-(22)
+/// like any [`TensionLaw`]. Each interval between two rows is a mode (the tension is linear, so smooth,
+/// inside it); a switching function `t - (t0 + t_{k+1})` ends interval k, so the nominal program
+/// restarts its integration at every row and no kink of the table is stepped over. With n rows, mode
+/// k < n-1 is the interval [t_k, t_{k+1}] and mode n-1 the hold at F_{n-1} after the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TabulatedTension {
+    /// Start time of the table, s (absolute).
+    t0: f64,
+    /// The rows' times from `t0`, s: strictly increasing, the first 0.
+    t: Vec<f64>,
+    /// The rows' tensions, N (>= 0).
+    f: Vec<f64>,
+}
+
+impl TabulatedTension {
+    /// Validate and build from the start time `t0` (s), the rows' times `t` (s from `t0`) and tensions
+    /// `f` (N): at least 2 rows, as many times as tensions, `t[0] = 0`, the times finite and strictly
+    /// increasing, the tensions finite and >= 0. The errors name the key `t_s[k]` or `tension_N[k]`.
+    pub fn new(t0: f64, t: Vec<f64>, f: Vec<f64>) -> Result<Self, ParamError> {
+        crate::params::finite("t0", t0)?;
+        if t.len() < 2 {
+            return Err(ParamError::new(
+                "t_s",
+                t.len() as f64,
+                "(rows) a table needs at least 2 rows",
+            ));
+        }
+        if f.len() != t.len() {
+            return Err(ParamError::new(
+                "tension_N",
+                f.len() as f64,
+                format!("(rows) must have as many rows as t_s ({})", t.len()),
+            ));
+        }
+        if t[0] != 0.0 {
+            return Err(ParamError::new(
+                "t_s[0]",
+                t[0],
+                "must be 0 s (the table starts at the phase's start)",
+            ));
+        }
+        for k in 1..t.len() {
+            if !(t[k].is_finite() && t[k] > t[k - 1]) {
+                return Err(ParamError::new(
+                    format!("t_s[{k}]"),
+                    t[k],
+                    format!(
+                        "must be finite and > t_s[{}] = {} s (strictly increasing)",
+                        k - 1,
+                        t[k - 1]
+                    ),
+                ));
+            }
+        }
+        for (k, v) in f.iter().enumerate() {
+            if !(v.is_finite() && *v >= 0.0) {
+                return Err(ParamError::new(
+                    format!("tension_N[{k}]"),
+                    *v,
+                    "must be finite and >= 0 N (a tether only pulls)",
+                ));
+            }
+        }
+        Ok(Self { t0, t, f })
+    }
+
+    /// Start time of the table, s.
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+
+    /// The rows' times from the start, s.
+    pub fn times(&self) -> &[f64] {
+        &self.t
+    }
+
+    /// The rows' tensions, N.
+    pub fn tensions(&self) -> &[f64] {
+        &self.f
+    }
+
+    /// The table's tension at time `t` (s, absolute), N: linear between rows, the last row's value
+    /// after the table, the first interval extended before its start.
+    pub fn value(&self, t: f64) -> f64 {
+        self.tension(self.initial_mode(t, &[]), t, &[])
+    }
+}
+
+impl TensionLaw for TabulatedTension {
+    fn parameters(&self) -> Vec<(&'static str, f64)> {
+        let n = self.t.len();
+        let (lo, hi) = self
+            .f
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        vec![
+            ("rows", n as f64),
+            ("table_end_s", self.t[n - 1]),
+            ("F_first_N", self.f[0]),
+            ("F_last_N", self.f[n - 1]),
+            ("F_lowest_N", lo),
+            ("F_highest_N", hi),
+        ]
+    }
+    fn name(&self) -> String {
+        format!(
+            "tension table, {} rows over {} s, then {} N",
+            self.t.len(),
+            self.t[self.t.len() - 1],
+            self.f[self.f.len() - 1]
+        )
+    }
+    fn mode_name(&self, mode: usize) -> &'static str {
+        if mode + 1 >= self.t.len() {
+            "table's last value"
+        } else {
+            "table"
+        }
+    }
+    fn initial_mode(&self, t: f64, _y: &[f64]) -> usize {
+        // the interval [t_k, t_{k+1}) holding t; n-1 at and after the table's end
+        let rel = t - self.t0;
+        self.t
+            .partition_point(|x| *x <= rel)
+            .saturating_sub(1)
+            .min(self.t.len() - 1)
+    }
+    fn tension(&self, mode: usize, t: f64, _y: &[f64]) -> f64 {
+        let n = self.t.len();
+        if mode + 1 >= n {
+            return self.f[n - 1];
+        }
+        let (ta, tb) = (self.t[mode], self.t[mode + 1]);
+        let s = (t - self.t0 - ta) / (tb - ta);
+        self.f[mode] + s * (self.f[mode + 1] - self.f[mode])
+    }
+    fn switch_count(&self) -> usize {
+        1
+    }
+    fn switches(&self, mode: usize, t: f64, _y: &[f64], g: &mut [f64]) {
+        g[0] = if mode + 1 < self.t.len() {
+            t - (self.t0 + self.t[mode + 1])
+        } else {
+            1.0
+        };
+    }
+    fn next_mode(&self, mode: usize, _k: usize, t: f64, y: &[f64]) -> usize {
+        // the next interval, or a later one when the located instant is already past it (rows closer
+        // than the root's location)
+        (mode + 1)
+            .max(self.initial_mode(t, y))
+            .min(self.t.len() - 1)
+    }
+}

@@ -222,6 +222,14 @@ impl<'a> NominalProgram<'a> {
                         v: y_full[1],
                     });
                     mode = next;
+                    // a switch at the latest end time (a table's last row there): nothing is left
+                    if t >= spec.t_max {
+                        break if spec.stop == StopCondition::Time {
+                            ProgramEnd::Stopped
+                        } else {
+                            ProgramEnd::TimeLimit
+                        };
+                    }
                 }
                 StopReason::Observer => unreachable!("the program's observer never stops"),
             }

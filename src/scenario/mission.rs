@@ -6,7 +6,7 @@
 //! ```toml
 //! [[phase]]
 //! name = "stage 2"
-//! law = "relay27"        # "law24", "relay27", "hold", "constant_tension"
+//! law = "relay27"        # "law24", "relay27", "hold", "constant_tension", "tension_table"
 //! F_min_N = 0.02         # the law's keys (below)
 //! F_max_N = 0.3
 //! L_end_km = 30.0
@@ -17,8 +17,16 @@
 //! Keys of each law: `law24`: `a`, `b`, `L_end_km`, optional `F_min_N`, `F_max_N`, `delta_l_m`
 //! (default 1 % of L_end), `delta_V_m_per_s` (default 0.01); `relay27`: `F_min_N`, `F_max_N`,
 //! `L_end_km` (t_n is solved by the relay boundary-value problem); `hold`: `holding_force_N` (the
-//! brake's force, above the tension to hold); `constant_tension`: `F_N`. A key of another law is an
-//! error naming it.
+//! brake's force, above the tension to hold); `constant_tension`: `F_N`; `tension_table`: `t_s` (s
+//! from the phase's start, strictly increasing, the first 0) and `tension_N` (N, >= 0), as many rows
+//! each, at least 2: the nominal tension, linear between rows and held at the last value after the
+//! table (a program law: its end is the program's end, where L' falls through 0, by default). A key of
+//! another law is an error naming it.
+//!
+//! The chain is discretised for the longest length the file names (the laws' `L_end_km`, the
+//! `end_length_km` ends, a tension table's optional `L_max_km`); a tension table reaches a length only
+//! its flight shows, so one that deploys beyond the others should give `L_max_km` (beyond the longest
+//! length the chain forms no more points and its first section grows past `segment_km`).
 
 use super::limits::*;
 use super::schema::{ScenarioFile, ScenarioKind};
@@ -39,6 +47,8 @@ pub enum PhaseLawName {
     Hold,
     /// A constant brake force.
     ConstantTension,
+    /// A prescribed nominal tension: a table of time and tension, tracked by the feedback (23).
+    TensionTable,
 }
 
 /// `[[phase]]`: one phase after the file's own program.
@@ -73,6 +83,14 @@ pub struct PhaseSection {
     pub holding_force_N: Option<f64>,
     /// Constant tension: the brake force, N.
     pub F_N: Option<f64>,
+    /// Tension table: the rows' times from the phase's start, s (strictly increasing, the first 0).
+    pub t_s: Option<Vec<f64>>,
+    /// Tension table: the rows' nominal tensions, N (>= 0; linear between rows, the last one held
+    /// after the table).
+    pub tension_N: Option<Vec<f64>>,
+    /// Tension table: the longest length the phase is expected to reach, km (the chain is discretised
+    /// for the longest length of the mission; a table names none of its own).
+    pub L_max_km: Option<f64>,
     /// End: time after the designed program's end, s (program laws; default 0).
     pub end_extra_s: Option<f64>,
     /// End: a duration, s.
@@ -319,10 +337,14 @@ impl Scenario {
                 PhaseLaw::Law24 { l_end, .. } | PhaseLaw::Relay27 { l_end, .. } => {
                     l_max = l_max.max(*l_end)
                 }
-                PhaseLaw::Constant { .. } => {}
+                PhaseLaw::Constant { .. } | PhaseLaw::TensionTable { .. } => {}
             }
             if let PhaseEnd::Length(l) = phase.end {
                 l_max = l_max.max(l);
+            }
+            // checked by `phase` (a tension table's only)
+            if let Some(l) = p.L_max_km {
+                l_max = l_max.max(l * 1e3);
             }
             phases.push(phase);
         }
@@ -397,7 +419,23 @@ impl Scenario {
             ],
             PhaseLawName::Hold => &["holding_force_N"],
             PhaseLawName::ConstantTension => &["F_N"],
+            PhaseLawName::TensionTable => &["t_s", "tension_N", "L_max_km"],
         };
+        for (name, v) in [("t_s", &p.t_s), ("tension_N", &p.tension_N)] {
+            if let Some(v) = v {
+                if !allowed.contains(&name) {
+                    return Err(ParamError::choice(
+                        k(name),
+                        format!("a table of {} rows", v.len()),
+                        format!(
+                            "does not apply to law = \"{}\" (its keys: {})",
+                            law_name(p.law),
+                            allowed.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
         for (name, v) in [
             ("a", p.a),
             ("b", p.b),
@@ -410,6 +448,7 @@ impl Scenario {
             ("F_N", p.F_N),
             ("design_end_angle_deg", p.design_end_angle_deg),
             ("F_min_range_N", p.F_min_range_N.map(|r| r[0])),
+            ("L_max_km", p.L_max_km),
         ] {
             if let Some(v) = v {
                 if !allowed.contains(&name) {
@@ -521,6 +560,26 @@ impl Scenario {
             PhaseLawName::ConstantTension => PhaseLaw::Constant {
                 force: check(&k("F_N"), need("F_N", p.F_N)?, FORCE_N, "a brake force")?,
             },
+            PhaseLawName::TensionTable => {
+                let (t, tension) = table(
+                    &k,
+                    ("t_s", p.t_s.as_deref()),
+                    ("tension_N", p.tension_N.as_deref()),
+                    law_name(p.law),
+                )?;
+                for (j, f) in tension.iter().enumerate() {
+                    check(
+                        &k(&format!("tension_N[{j}]")),
+                        *f,
+                        FORCE_N,
+                        "a nominal tension, N: a tether only pulls",
+                    )?;
+                }
+                if let Some(l) = p.L_max_km {
+                    length("L_max_km", l)?;
+                }
+                PhaseLaw::TensionTable { t, tension }
+            }
         };
         let t_max = check(
             &k("t_max_s"),
@@ -538,7 +597,10 @@ impl Scenario {
         .into_iter()
         .filter_map(|(n, v)| v.map(|v| (n, v)))
         .collect();
-        let program_law = matches!(p.law, PhaseLawName::Law24 | PhaseLawName::Relay27);
+        let program_law = matches!(
+            p.law,
+            PhaseLawName::Law24 | PhaseLawName::Relay27 | PhaseLawName::TensionTable
+        );
         let end = match ends.as_slice() {
             [] if program_law => PhaseEnd::Program { extra: 0.0 },
             [] => {
@@ -557,7 +619,7 @@ impl Scenario {
                     return Err(ParamError::new(
                         k(n),
                         *v,
-                        "applies to the program laws (law24, relay27) only",
+                        "applies to the program laws (law24, relay27, tension_table) only",
                     ))
                 }
                 "duration_s" => PhaseEnd::Duration(check(
@@ -660,11 +722,85 @@ impl Scenario {
     }
 }
 
+/// A table of a phase: the times `t_s` (s from the phase's start: at least 2 rows, the first 0, finite,
+/// strictly increasing, at most [`MAX_RUN_S`]) and the values of the key `values` (as many rows, each
+/// finite; their range is the caller's). Errors name the keys through `k` (`phase[i].t_s[j]`).
+fn table<'a>(
+    k: &dyn Fn(&str) -> String,
+    times: (&str, Option<&'a [f64]>),
+    values: (&str, Option<&'a [f64]>),
+    law: &str,
+) -> Result<(Vec<f64>, Vec<f64>), ParamError> {
+    let need = |(name, v): (&str, Option<&'a [f64]>)| -> Result<&'a [f64], ParamError> {
+        v.ok_or_else(|| {
+            ParamError::choice(
+                k(name),
+                "(missing)",
+                format!("is required with law = \"{law}\" (a table, one value a row)"),
+            )
+        })
+    };
+    let t = need(times)?;
+    let v = need(values)?;
+    if t.len() < 2 {
+        return Err(ParamError::choice(
+            k(times.0),
+            format!("{} row(s)", t.len()),
+            "a table needs at least 2 rows",
+        ));
+    }
+    if v.len() != t.len() {
+        return Err(ParamError::choice(
+            k(values.0),
+            format!("{} rows", v.len()),
+            format!(
+                "must have as many rows as {} ({} rows)",
+                k(times.0),
+                t.len()
+            ),
+        ));
+    }
+    if t[0] != 0.0 {
+        return Err(ParamError::new(
+            k(&format!("{}[0]", times.0)),
+            t[0],
+            "must be 0 s (the table's times count from the phase's start)",
+        ));
+    }
+    for j in 1..t.len() {
+        let key = k(&format!("{}[{j}]", times.0));
+        check(&key, t[j], Range::above(0.0, MAX_RUN_S), "a time, s")?;
+        if t[j] <= t[j - 1] {
+            return Err(ParamError::new(
+                key,
+                t[j],
+                format!(
+                    "must be > {}[{}] = {} s (the times strictly increase)",
+                    times.0,
+                    j - 1,
+                    t[j - 1]
+                ),
+            ));
+        }
+    }
+    for (j, x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(ParamError::new(
+                k(&format!("{}[{j}]", values.0)),
+                *x,
+                "must be a finite number",
+            ));
+        }
+    }
+    Ok((t.to_vec(), v.to_vec()))
+}
+
 fn law_name(l: PhaseLawName) -> &'static str {
     match l {
         PhaseLawName::Law24 => "law24",
         PhaseLawName::Relay27 => "relay27",
         PhaseLawName::Hold => "hold",
         PhaseLawName::ConstantTension => "constant_tension",
+        PhaseLawName::TensionTable => "tension_table",
     }
 }

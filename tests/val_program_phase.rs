@@ -1,0 +1,350 @@
+//! Prescribed-program phases of a mission (issue 16): the `tension_table` law
+//! ([`TabulatedTension`]): a table sampled from a law (24) program reproduces that program with the
+//! second order of linear interpolation and within the bound its tension error gives; in a mission the
+//! table that copies a designed relay (27) flies the chain as the relay does; bad tables are refused
+//! naming the key as written. None of the parameter sets is a paper case or the YES2-class case.
+
+use tether_deploy::control::laws::{Law24, TabulatedTension};
+use tether_deploy::control::program::{NominalProgram, ProgramSpec, StopCondition};
+use tether_deploy::nominal::{NominalModel, NominalState};
+use tether_deploy::params::{Earth, Orbit, SystemParams};
+use tether_deploy::scenario::Scenario;
+
+/// 60 kg and 8 kg, 0.25 kg/km, 800 km circular: not a paper case.
+fn model() -> NominalModel {
+    let sys = SystemParams::new(60.0, 8.0, 2.5e-4).unwrap();
+    let earth = Earth::new(Earth::DEFAULT_MU, Earth::DEFAULT_RADIUS).unwrap();
+    NominalModel::new(sys, Orbit::circular(earth, 800e3).unwrap())
+}
+
+/// A later phase's start: 2 km out, moving out at 0.5 m/s, off the vertical in and out of plane.
+fn start() -> NominalState {
+    NominalState {
+        l: 2000.0,
+        l_dot: 0.5,
+        theta: 0.05,
+        theta_dot: -1e-5,
+        beta: 0.02,
+        beta_dot: 0.0,
+    }
+}
+
+/// The table of `n` equal intervals over [t0, t1] sampled from `p`'s own tension, shifted by `shift` N.
+fn table_of(
+    p: &NominalProgram<'_>,
+    (t0, t1): (f64, f64),
+    n: usize,
+    shift: f64,
+) -> TabulatedTension {
+    let t: Vec<f64> = (0..=n).map(|k| (t1 - t0) * k as f64 / n as f64).collect();
+    let f: Vec<f64> = t.iter().map(|tk| p.at(t0 + tk).f_n + shift).collect();
+    TabulatedTension::new(t0, t, f).unwrap()
+}
+
+/// The largest |L_a - L_b|, |V_a - V_b| on a fine grid of `b`'s interval.
+fn max_diff(a: &NominalProgram<'_>, b: &NominalProgram<'_>) -> (f64, f64) {
+    let (t0, t1) = (b.t_start(), b.t_end());
+    (0..=4000).fold((0.0, 0.0), |(el, ev), k| {
+        let t = t0 + (t1 - t0) * k as f64 / 4000.0;
+        let (pa, pb) = (a.at(t), b.at(t));
+        (
+            f64::max(el, (pa.l() - pb.l()).abs()),
+            f64::max(ev, (pa.v() - pb.v()).abs()),
+        )
+    })
+}
+
+/// The table path against the law path: the law (24) program from a later phase's start (at t0 =
+/// 12 345 s, not 0: the table's times count from its start) is sampled at its own tension F(t) with N and
+/// 2N intervals over its first 3000 s, and the nominal model integrated under each table over them.
+/// (Under a prescribed tension the length is unstable, growing as exp(sqrt(3) Omega t), a factor ~
+/// e^5.6 over 3000 s: the law's feedback, which a table has not, is what keeps the law program's whole
+/// 1e4 s stable; the window keeps the open-loop growth of the interpolation error moderate.)
+///
+/// - Linear interpolation misses F by at most h^2/8 max|F''|: the tension error eps_F (measured on a
+///   fine grid) falls by 4 when h halves, and the program's L and V errors, linear in the tension's
+///   error at this size, fall by 4 too: the observed order log2(e(h)/e(h/2)) is asserted in [1.8, 2.2]
+///   (2 up to the next term of the error, which the measured eps_F order shows).
+/// - The bound: the length's response to a tension perturbation is one-signed (the tension only pulls
+///   the length back, through the positive kernel of L'' = 3 Omega^2 L ... - F/M), so a perturbation of
+///   size eps_F moves L at most as much as the constant perturbation eps_F does; that response S eps_F
+///   is measured with a third table (the same rows + eps_F) and e_L <= S eps_F is asserted.
+/// - The integration tolerance (rtol 1e-10: 1e-10 of 5 km, a micrometre) is far below the errors
+///   measured, so it does not blur the order.
+#[test]
+fn tension_table_sampled_from_law24_reproduces_its_program_at_second_order() {
+    let m = model();
+    let law = Law24::new(4.0, 4.0, 5000.0, m.orbit.omega(), m.sys, None, None).unwrap();
+    let t0 = 12_345.0;
+    let p = NominalProgram::build(
+        &m,
+        &law,
+        &start(),
+        &ProgramSpec {
+            stop: StopCondition::LengthAndRate {
+                l_end: 5000.0,
+                delta_l: 50.0,
+                delta_v: 0.01,
+            },
+            t0,
+            t_max: t0 + 40_000.0,
+            rtol: 1e-10,
+        },
+    )
+    .unwrap();
+    let t1 = t0 + 3000.0;
+    assert!(p.t_end() > t1, "the law program ends at {} s", p.t_end());
+    let spec = ProgramSpec {
+        stop: StopCondition::Time,
+        t0,
+        t_max: t1,
+        rtol: 1e-10,
+    };
+    let eps_f = |tab: &TabulatedTension| {
+        (0..=4000).fold(0.0, |e: f64, k| {
+            let t = t0 + (t1 - t0) * k as f64 / 4000.0;
+            e.max((tab.value(t) - p.at(t).f_n).abs())
+        })
+    };
+    let n = 32;
+    let mut rows = Vec::new();
+    for nn in [n, 2 * n] {
+        let tab = table_of(&p, (t0, t1), nn, 0.0);
+        let q = NominalProgram::build(&m, &tab, &start(), &spec).unwrap();
+        let (el, ev) = max_diff(&p, &q);
+        let ef = eps_f(&tab);
+        // the response to the constant perturbation eps_F
+        let tab_up = table_of(&p, (t0, t1), nn, ef);
+        let q_up = NominalProgram::build(&m, &tab_up, &start(), &spec).unwrap();
+        let (sl, _) = max_diff(&q, &q_up);
+        assert!(
+            el <= sl,
+            "N = {nn}: L error {el} m above the bound {sl} m of eps_F = {ef} N"
+        );
+        // the table program follows the table itself (the law's tension is the table's)
+        let last = q.last();
+        assert_eq!(last.f_n, tab.value(last.t));
+        rows.push((nn, ef, el, ev, sl));
+    }
+    let order = |a: f64, b: f64| (a / b).log2();
+    let (o_f, o_l, o_v) = (
+        order(rows[0].1, rows[1].1),
+        order(rows[0].2, rows[1].2),
+        order(rows[0].3, rows[1].3),
+    );
+    for (name, o) in [("eps_F", o_f), ("L", o_l), ("V", o_v)] {
+        assert!(
+            (1.8..=2.2).contains(&o),
+            "observed order of the {name} error {o}: {rows:?}"
+        );
+    }
+    eprintln!(
+        "tension table vs law (24) program (first {:.0} s, {} -> {:.1} m): rows (N, eps_F N, e_L m, e_V m/s, bound m) = {rows:?}; orders eps_F {o_f:.3}, L {o_l:.3}, V {o_v:.3}",
+        t1 - t0,
+        start().l,
+        p.at(t1).l()
+    );
+}
+
+/// A small mission at 800 km: law (24) to 2 km, then the `phases`.
+fn mission_text(phases: &str) -> String {
+    format!(
+        r#"title = "program phase test mission"
+kind = "mission"
+[system]
+m1_kg = 60.0
+m2_kg = 8.0
+rho_kg_per_km = 0.25
+[orbit]
+altitude_km = 800.0
+[initial]
+V0_m_per_s = 2.0
+L0_m = 0.01
+[law]
+kind = "law24"
+a = 4.0
+b = 4.0
+L_end_km = 2.0
+F_min_N = 0.005
+[stop]
+kind = "length_and_rate"
+delta_l_m = 20.0
+delta_V_m_per_s = 0.01
+t_max_s = 30000.0
+[solver]
+rtol = 1e-10
+[chain]
+segment_km = 0.5
+stiffness_N = 5000.0
+m_i_kg = 0.2
+p_l_N_per_m = 0.243
+p_V_N_s_per_m = 7.824
+rtol = 1e-8
+dt_out_s = 10.0
+points_every = 0
+{phases}
+"#
+    )
+}
+
+const HOLD: &str = r#"
+[[phase]]
+name = "hold"
+law = "hold"
+holding_force_N = 5.0
+duration_s = 600.0
+t_max_s = 600.0
+"#;
+
+/// A second method in the mission: the relay (27) designed at the phase's start (t_n from its
+/// boundary-value problem, stop with L' = 0 at 5 km), then the same phase flown as a tension table that
+/// copies it: F_min until t_n - 1e-6 s, a ramp to F_max at t_n, F_max after (with `L_max_km = 5`, the
+/// relay's L_end, so that the chain is discretised the same). The two programs differ
+/// by the ramp's impulse only (before it the right-hand sides are the same): 1e-6 s (F_max - F_min) / 2
+/// = 5e-7 N s, a rate change of 7e-8 m/s on the 7 kg reduced mass, a length change of < 1e-5 m over the
+/// ~50 s from t_n to the program's end, and an end time moved by ~1e-6 s (that rate change over the
+/// deceleration of ~0.1 m/s^2). The chains tracking them differ by that and by the chain's integration
+/// on another step sequence (the table's rows are breakpoints of the chain's integration; rtol 1e-8:
+/// 5e-5 m on 5 km). Asserted: the table phase's program ends within 1e-3 s of the relay's (the program's
+/// root location and rtol 1e-10, far below), the chain's length at every common sample time within
+/// 1e-3 m (20 times the chain's tolerance on 5 km, for the growth over the flight) and its rate within
+/// 1e-4 m/s (that length bound over the ~10 s of the mechanism's response time m/p_V: no sharper
+/// a-priori bound on the rate's integration error through the chain's longitudinal oscillation).
+#[test]
+fn tension_table_copying_the_relay_flies_the_chain_as_the_relay() {
+    let relay = r#"
+[[phase]]
+name = "relay"
+law = "relay27"
+F_min_N = 0.01
+F_max_N = 1.0
+L_end_km = 5.0
+t_max_s = 30000.0
+"#;
+    let load = |phases: &str| {
+        Scenario::parse("m.toml", &mission_text(phases))
+            .unwrap()
+            .mission()
+            .unwrap()
+    };
+    let a = load(&format!("{HOLD}{relay}")).mission.fly(|_| {}).unwrap();
+    let ra = &a.phases[2];
+    let par = |name: &str| {
+        ra.design
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| *v)
+            .unwrap()
+    };
+    let (f_min, f_max, t_n) = (par("F_min_N"), par("F_max_N"), par("t_n_s"));
+    let dt = t_n - ra.t_start;
+    let table = format!(
+        "\n[[phase]]\nname = \"table\"\nlaw = \"tension_table\"\nL_max_km = 5.0\nt_s = [0.0, {}, {}, {}]\ntension_N = [{f_min}, {f_min}, {f_max}, {f_max}]\nt_max_s = 30000.0\n",
+        dt - 1e-6,
+        dt,
+        dt + 100.0
+    );
+    let b = load(&format!("{HOLD}{table}")).mission.fly(|_| {}).unwrap();
+    let rb = &b.phases[2];
+    assert_eq!(ra.t_start, rb.t_start, "the same start");
+    assert!(rb.design.contains(&("rows", 4.0)), "{:?}", rb.design);
+    let (pa, pb) = (ra.program_end.unwrap(), rb.program_end.unwrap());
+    assert!(
+        (pa - pb).abs() < 1e-3,
+        "program ends: relay {pa} s, table {pb} s"
+    );
+    let sa = &a.run.samples[ra.samples.0..ra.samples.1];
+    let sb = &b.run.samples[rb.samples.0..rb.samples.1];
+    let (mut dl, mut dv, mut common) = (0.0_f64, 0.0_f64, 0);
+    for s in sa {
+        if let Some(q) = sb.iter().find(|q| q.t == s.t) {
+            dl = dl.max((s.l - q.l).abs());
+            dv = dv.max((s.v_l - q.v_l).abs());
+            common += 1;
+        }
+    }
+    assert!(common > 100, "{common} common samples");
+    assert!(
+        dl < 1e-3 && dv < 1e-4,
+        "chain: relay vs table differ by {dl} m, {dv} m/s"
+    );
+    let (la, lb) = (sa.last().unwrap().l, sb.last().unwrap().l);
+    eprintln!(
+        "relay vs tension table: t_n = {t_n} s; program ends {pa} s vs {pb} s; chain at {common} common samples within {dl:e} m, {dv:e} m/s; end l = {la} m vs {lb} m; tracking errors {:?} vs {:?}",
+        ra.max_errors, rb.max_errors
+    );
+}
+
+/// Bad tables: missing, fewer than 2 rows, unequal lengths, a first time not 0, times not increasing, a
+/// negative tension, a table key on another law — each an error naming the key as written
+/// (`phase[1]....`, the second `[[phase]]`), never a panic.
+#[test]
+fn bad_tension_tables_are_refused_naming_the_key() {
+    let case = |body: &str| -> String {
+        let text = mission_text(&format!(
+            "{HOLD}\n[[phase]]\nname = \"table\"\nt_max_s = 1000.0\n{body}\n"
+        ));
+        match Scenario::parse("m.toml", &text) {
+            Err(e) => e.to_string(),
+            Ok(sc) => match sc.mission() {
+                Err(e) => e.to_string(),
+                Ok(_) => "accepted".to_string(),
+            },
+        }
+    };
+    let tt = "law = \"tension_table\"\n";
+    for (body, key, words) in [
+        (
+            format!("{tt}tension_N = [0.1, 0.2]"),
+            "phase[1].t_s",
+            "required",
+        ),
+        (
+            format!("{tt}t_s = [0.0]\ntension_N = [0.1]"),
+            "phase[1].t_s",
+            "at least 2 rows",
+        ),
+        (
+            format!("{tt}t_s = [0.0, 10.0, 20.0]\ntension_N = [0.1, 0.2]"),
+            "phase[1].tension_N",
+            "as many rows as phase[1].t_s (3 rows)",
+        ),
+        (
+            format!("{tt}t_s = [5.0, 10.0]\ntension_N = [0.1, 0.2]"),
+            "phase[1].t_s[0]",
+            "must be 0 s",
+        ),
+        (
+            format!("{tt}t_s = [0.0, 10.0, 10.0]\ntension_N = [0.1, 0.2, 0.3]"),
+            "phase[1].t_s[2]",
+            "strictly increase",
+        ),
+        (
+            format!("{tt}t_s = [0.0, 10.0, 20.0]\ntension_N = [0.1, -0.2, 0.3]"),
+            "phase[1].tension_N[1]",
+            "[0, 10000]",
+        ),
+        (
+            "law = \"hold\"\nholding_force_N = 5.0\nduration_s = 10.0\nt_s = [0.0, 1.0]"
+                .to_string(),
+            "phase[1].t_s",
+            "does not apply",
+        ),
+        (
+            format!("{tt}t_s = [0.0, 10.0]\ntension_N = [0.1, 0.2]\nF_N = 1.0"),
+            "phase[1].F_N",
+            "does not apply",
+        ),
+    ] {
+        let m = case(&body);
+        assert!(
+            m.contains(&format!("`{key}`")) && m.contains(words),
+            "{body}: {m}"
+        );
+    }
+    // a good table is accepted, its end the program's end by default (or end_extra_s)
+    let ok = case(&format!(
+        "{tt}t_s = [0.0, 10.0]\ntension_N = [0.1, 0.2]\nend_extra_s = 5.0"
+    ));
+    assert_eq!(ok, "accepted");
+}
