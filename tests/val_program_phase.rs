@@ -331,6 +331,22 @@ fn bad_tension_tables_are_refused_naming_the_key() {
             "does not apply",
         ),
         (
+            "law = \"length_table\"\nt_s = [0.0, 10.0, 20.0]\nlength_m = [2000.0, 2100.0]"
+                .to_string(),
+            "phase[1].length_m",
+            "as many rows as phase[1].t_s (3 rows)",
+        ),
+        (
+            "law = \"length_table\"\nt_s = [0.0, 10.0]\nlength_m = [2000.0, -5.0]".to_string(),
+            "phase[1].length_m[1]",
+            "a tether length, m",
+        ),
+        (
+            format!("{tt}t_s = [0.0, 10.0]\ntension_N = [0.1, 0.2]\nlength_m = [1.0, 2.0]"),
+            "phase[1].length_m",
+            "does not apply",
+        ),
+        (
             format!("{tt}t_s = [0.0, 10.0]\ntension_N = [0.1, 0.2]\nF_N = 1.0"),
             "phase[1].F_N",
             "does not apply",
@@ -347,4 +363,158 @@ fn bad_tension_tables_are_refused_naming_the_key() {
         "{tt}t_s = [0.0, 10.0]\ntension_N = [0.1, 0.2]\nend_extra_s = 5.0"
     ));
     assert_eq!(ok, "accepted");
+}
+
+/// The length table's inverse dynamics in a known case: a constant length hanging at the local vertical
+/// at rest needs the equilibrium tension of (20), F = 3 v_e(L) Omega^2 L (the balance law (24) is built
+/// on), to rounding (two evaluations of (20) and a division: 1e-12 relative).
+#[test]
+fn length_table_at_rest_on_the_vertical_needs_the_equilibrium_tension() {
+    use tether_deploy::control::laws::{PrescribedLength, TensionLaw};
+    use tether_deploy::nominal::coefficients::v_e;
+    let m = model();
+    for l in [800.0, 3000.0, 20_000.0] {
+        let law = PrescribedLength::new(m, 500.0, vec![0.0, 1000.0], vec![l, l], None).unwrap();
+        let y = [l, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let f = law.tension(law.initial_mode(700.0, &y), 700.0, &y);
+        let om = m.orbit.omega();
+        let exact = 3.0 * v_e(&m.sys, l) * om * om * l;
+        assert!(
+            ((f - exact) / exact).abs() < 1e-12,
+            "L = {l} m: {f} N vs {exact} N"
+        );
+    }
+}
+
+/// The round trip: the nominal model integrated under the inverse-dynamics tension of a length table
+/// (from an off-vertical, out-of-plane start: theta, beta and their rates evolve freely) follows the
+/// table's L(t) and L'(t). Under that tension L'' is the table's own at every state, so the length is a
+/// double integrator of the prescribed L'': neutral, its integration errors add rather than grow (unlike
+/// a prescribed tension's, see above); at rtol 1e-10 on 4 km over ~100 steps a few 1e-5 m. Asserted:
+/// 1e-3 m and 1e-6 m/s (the rate's error is the length's over the steps' ~100 s); and the monotone
+/// interpolant keeps L' >= 0 on non-decreasing rows (to the same 1e-6 m/s).
+#[test]
+fn length_table_round_trip_follows_the_prescribed_length() {
+    use tether_deploy::control::laws::PrescribedLength;
+    let m = model();
+    let t0 = 4321.0;
+    let t = vec![0.0, 500.0, 1000.0, 1500.0, 2000.0, 2500.0, 3000.0];
+    let l = vec![2000.0, 2100.0, 2500.0, 3200.0, 3800.0, 4000.0, 4000.0];
+    let law = PrescribedLength::new(m, t0, t, l, None).unwrap();
+    let (l0, v0, _) = law.length(t0);
+    let s0 = NominalState {
+        l: l0,
+        l_dot: v0,
+        ..start()
+    };
+    let p = NominalProgram::build(
+        &m,
+        &law,
+        &s0,
+        &ProgramSpec {
+            stop: StopCondition::Time,
+            t0,
+            t_max: law.t_end(),
+            rtol: 1e-10,
+        },
+    )
+    .unwrap();
+    let (mut el, mut ev, mut vmin, mut fmin, mut fmax) =
+        (0.0_f64, 0.0_f64, f64::INFINITY, f64::INFINITY, 0.0_f64);
+    for k in 0..=6000 {
+        let tk = t0 + 3000.0 * k as f64 / 6000.0;
+        let q = p.at(tk);
+        let (ls, vs, _) = law.length(tk);
+        el = el.max((q.l() - ls).abs());
+        ev = ev.max((q.v() - vs).abs());
+        vmin = vmin.min(vs);
+        fmin = fmin.min(q.f_n);
+        fmax = fmax.max(q.f_n);
+    }
+    assert!(el < 1e-3 && ev < 1e-6, "round trip: {el} m, {ev} m/s");
+    assert!(vmin >= -1e-6, "the table's rate goes to {vmin} m/s");
+    let theta_end = p.last().y[2];
+    eprintln!(
+        "length table round trip: |L - L_table| <= {el:e} m, |V - V_table| <= {ev:e} m/s; tension {fmin:.4} .. {fmax:.4} N; theta {:.3} -> {:.3} deg; {} steps",
+        start().theta.to_degrees(),
+        theta_end.to_degrees(),
+        p.steps
+    );
+}
+
+/// A length-table phase in a mission: the table starts at the chain's length after the hold (read from
+/// a first flight) at rest (the first slope is the chain's rate, 0 after the hold), the chain tracks the
+/// program and ends within 1 % of the table's last length (as the relay phase of `val_mission`), its
+/// largest length error against the program below 1 m (0.1 % of the 2.5 km deployed, the tolerance of
+/// the table's first length); a first length 25 % off, or a table that needs a push, is an error
+/// naming `phase[1].length_m[0]` / `phase[1].length_m`.
+#[test]
+fn length_table_phase_flies_and_bad_length_tables_are_refused() {
+    let fly = |phases: &str| {
+        Scenario::parse("m.toml", &mission_text(phases))
+            .map_err(|e| e.to_string())
+            .and_then(|s| s.mission().map_err(|e| e.to_string()))
+            .and_then(|m| m.mission.fly(|_| {}).map_err(|e| e.to_string()))
+    };
+    let hold = fly(HOLD).unwrap();
+    let l1 = hold.run.samples.last().unwrap().l;
+    let table = |ls: &[f64]| {
+        let ls: Vec<String> = ls.iter().map(|x| format!("{x}")).collect();
+        format!(
+            "{HOLD}\n[[phase]]\nname = \"length table\"\nlaw = \"length_table\"\nt_s = [0.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0]\nlength_m = [{}]\nt_max_s = 6000.0\n",
+            ls.join(", ")
+        )
+    };
+    let rows = [
+        l1,
+        l1 + 150.0,
+        l1 + 800.0,
+        l1 + 1800.0,
+        l1 + 2400.0,
+        l1 + 2500.0,
+    ];
+    let mr = fly(&table(&rows)).unwrap();
+    let ph = &mr.phases[2];
+    let end = mr.run.samples[ph.samples.1 - 1].l;
+    assert!(
+        (end - rows[5]).abs() < 0.01 * rows[5],
+        "the chain ends at {end} m, the table at {} m",
+        rows[5]
+    );
+    assert!(ph.max_errors.0 < 1.0, "tracking errors {:?}", ph.max_errors);
+    eprintln!(
+        "length-table phase: start {l1} m, end {end} m (table {} m); tracking errors {:?}; design {:?}",
+        rows[5], ph.max_errors, ph.design
+    );
+    let far = fly(&table(&[
+        1.25 * l1,
+        1.3 * l1,
+        1.4 * l1,
+        1.5 * l1,
+        1.6 * l1,
+        1.7 * l1,
+    ]))
+    .map(|_| "accepted")
+    .unwrap_err();
+    assert!(
+        far.contains("`phase[1].length_m[0]`") && far.contains("within"),
+        "{far}"
+    );
+    // 5 km in the first 1000 s from rest: L'' = 6 x 5 m/s / 1000 s = 0.03 m/s^2 at the start, above the
+    // gravity gradient's 3 Omega^2 L = 6.4e-3 m/s^2 at 2 km: a push
+    let push = fly(&table(&[
+        l1,
+        l1 + 5000.0,
+        l1 + 5100.0,
+        l1 + 5200.0,
+        l1 + 5300.0,
+        l1 + 5400.0,
+    ]))
+    .map(|_| "accepted")
+    .unwrap_err();
+    assert!(
+        push.contains("`phase[1].length_m`") && push.contains("only pulls"),
+        "{push}"
+    );
+    eprintln!("refused: {far}\nrefused: {push}");
 }

@@ -17,6 +17,9 @@
 //! - [`PhaseLaw::TensionTable`]: a prescribed program, the nominal tension given as a table of time
 //!   ([`TabulatedTension`]); its nominal program is built and tracked as for the two laws above, from
 //!   the chain's state at the phase's start.
+//! - [`PhaseLaw::LengthTable`]: a prescribed program given as a table of length against time
+//!   ([`PrescribedLength`]: monotone cubic Hermite L(t), the tension by inverse dynamics of (20)),
+//!   built and tracked the same way.
 //! - [`PhaseLaw::Constant`]: the brake at a constant force F. While the mechanism moves it brakes with F;
 //!   when the rate falls to zero it holds (mode `Locked`) until the tension of the first link exceeds F.
 //!   A hold with the brake locked is this law with F above every tension the phase sees (the brake's
@@ -40,7 +43,7 @@ use super::simulate::{
     fly_leg, mode_for, start_state, ChainError, ChainRun, ChainState, Leg, Sample,
 };
 use crate::control::feedback::Feedback;
-use crate::control::laws::{Law24, Relay27, TabulatedTension, TensionLaw};
+use crate::control::laws::{Law24, PrescribedLength, Relay27, TabulatedTension, TensionLaw};
 use crate::control::program::{NominalProgram, ProgramSpec, StopCondition};
 use crate::control::sampled::Floor;
 use crate::design::relay::{RelayError, RelayProblem};
@@ -94,12 +97,33 @@ pub enum PhaseLaw {
         /// The rows' tensions, N.
         tension: Vec<f64>,
     },
+    /// A prescribed nominal length: the table (`t`, `length`) of a [`PrescribedLength`] (times in s from
+    /// the phase's start as for [`PhaseLaw::TensionTable`]; lengths in m, the first within
+    /// [`LENGTH_TABLE_START_TOLERANCE`] of the chain's released length at the phase's start). Its
+    /// nominal program starts at the table's first length with the chain's measured rate (the first
+    /// row's slope) and angles,
+    /// integrates (20)-(22) under the inverse-dynamics tension to the table's end, and must need no
+    /// negative tension; the chain tracks it with the feedback (23).
+    LengthTable {
+        /// The rows' times from the phase's start, s.
+        t: Vec<f64>,
+        /// The rows' lengths, m.
+        length: Vec<f64>,
+        /// The lengths' key as the user wrote it, for messages (e.g. `phase[1].length_m`).
+        key: String,
+    },
     /// The brake at a constant force, N (a hold when it exceeds the tension).
     Constant {
         /// Brake force, N.
         force: f64,
     },
 }
+
+/// How far the first length of a [`PhaseLaw::LengthTable`] may lie from the chain's released length at
+/// the phase's start, as a fraction of that length (0.1 %): the program starts at the table's length,
+/// and the feedback (23) meets the difference as a force step p_l Delta l at the phase's start (0.24 N
+/// per m with the paper's gains), so a larger one is a mistake in the table, not a program.
+pub const LENGTH_TABLE_START_TOLERANCE: f64 = 1e-3;
 
 /// The end event of a phase (module documentation). SI units; angles in rad.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -517,6 +541,42 @@ pub fn fly_phase(
         PhaseLaw::TensionTable { t, tension } => Some(Box::new(
             TabulatedTension::new(t_start, t.clone(), tension.clone()).map_err(verr)?,
         )),
+        PhaseLaw::LengthTable { t, length, key } => {
+            let tol = LENGTH_TABLE_START_TOLERANCE * start.l;
+            let off = (length[0] - start.l).abs();
+            if off > tol || off.is_nan() {
+                return Err(verr(ParamError::new(
+                    format!("{key}[0]"),
+                    length[0],
+                    format!(
+                        "must be within {tol:.3} m (0.1 %) of the chain's released length at the \
+                         phase's start, {:.3} m",
+                        start.l
+                    ),
+                )));
+            }
+            // the first slope is the chain's rate: the program starts on the chain's state
+            let law = PrescribedLength::new(
+                *model,
+                t_start,
+                t.clone(),
+                length.clone(),
+                Some(start.l_dot),
+            )
+            .map_err(verr)?;
+            if law.t_end() > t_limit {
+                return Err(verr(ParamError::new(
+                    "t_max_s",
+                    ph.t_max,
+                    format!("must cover the length table, {} s", law.t_end() - t_start),
+                )));
+            }
+            // the program starts on the table: its first length and rate
+            let (l, v, _) = law.length(t_start);
+            s0.l = l;
+            s0.l_dot = v;
+            Some(Box::new(law))
+        }
         PhaseLaw::Constant { force } => {
             crate::params::non_negative("F", *force).map_err(verr)?;
             None
@@ -533,7 +593,13 @@ pub fn fly_phase(
             delta_l: *delta_l,
             delta_v: *delta_v,
         },
+        PhaseLaw::LengthTable { .. } => StopCondition::Time,
         _ => StopCondition::RateZero,
+    };
+    // a length table's program ends with the table
+    let program_t_max = match &ph.law {
+        PhaseLaw::LengthTable { t, .. } => t_start + t[t.len() - 1],
+        _ => t_limit,
     };
     let program = match &law_box {
         Some(law) => Some(
@@ -544,7 +610,7 @@ pub fn fly_phase(
                 &ProgramSpec {
                     stop: stop_cond,
                     t0: t_start,
-                    t_max: t_limit,
+                    t_max: program_t_max,
                     rtol,
                 },
             )
@@ -556,6 +622,21 @@ pub fn fly_phase(
         ),
         None => None,
     };
+    if let (PhaseLaw::LengthTable { key, .. }, Some(p)) = (&ph.law, &program) {
+        // a tether only pulls: the inverse dynamics must not ask for a push
+        if let Some(k) = p.knots().iter().find(|k| k.f_n < 0.0) {
+            return Err(verr(ParamError::new(
+                key.clone(),
+                k.f_n,
+                format!(
+                    "the length program needs this tension (N) at t = {:.1} s from the phase's \
+                     start (L = {:.1} m), < 0: a tether only pulls; slow the table's acceleration",
+                    k.t - t_start,
+                    k.l()
+                ),
+            )));
+        }
+    }
     let fb = program
         .as_ref()
         .map(|p| Feedback::new(p, spec.gains.0, spec.gains.1, spec.sys.rho()));

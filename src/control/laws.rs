@@ -8,6 +8,7 @@
 //! A user adds a law by implementing [`TensionLaw`].
 
 use crate::nominal::coefficients::v_e;
+use crate::nominal::NominalModel;
 use crate::params::{ParamError, SystemParams};
 
 /// A tension law F_n(t, state) with modes and switching functions.
@@ -392,6 +393,208 @@ impl TensionLaw for TabulatedTension {
     fn next_mode(&self, mode: usize, _k: usize, t: f64, y: &[f64]) -> usize {
         // the next interval, or a later one when the located instant is already past it (rows closer
         // than the root's location)
+        (mode + 1)
+            .max(self.initial_mode(t, y))
+            .min(self.t.len() - 1)
+    }
+}
+
+/// A prescribed nominal length program (issue 16, the `length_table` phase of a mission): L(t) through
+/// the rows (t0 + t_k, L_k) by the monotone cubic Hermite interpolant (Fritsch-Carlson slopes: the
+/// weighted harmonic mean of the neighbouring secants, 0 at a local extremum of the rows, the
+/// three-point end formula limited to keep the ends monotone), and the nominal tension by inverse
+/// dynamics of the nominal model's length equation (20): F_n such that L''(state, F_n) is the
+/// program's L''(t).
+///
+/// Why monotone Hermite and not a C2 spline: a braking mechanism cannot reel in, and a C2 spline
+/// overshoots between rows (a table that stops at a length makes it swing back past it), asking the
+/// program to retrieve where the table does not; the monotone interpolant never leaves the rows' range
+/// on an interval and keeps L' >= 0 wherever the rows do not decrease. The price: it is C1, so L'' and
+/// with it the tension jump at the rows; each interval is a mode (as in [`TabulatedTension`]), so the
+/// nominal program restarts at each row. After the table's end L'' = 0 (mode n-1): the program's
+/// rate holds its last value (0 when the last two rows are equal).
+///
+/// The inverse dynamics reuse the model's own equations ([`NominalModel::accelerations`]): (20) is
+/// affine in F_n (L'' = A - (F_n + R_e)/M_e), so F_n = (L''_prog - L''(y, 0)) / (L''(y, 1) - L''(y, 0))
+/// from two evaluations; (21)-(22) do not contain F_n, so integrating the whole model under this
+/// tension integrates the in-plane and out-of-plane equations with L(t) prescribed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PrescribedLength {
+    model: NominalModel,
+    t0: f64,
+    t: Vec<f64>,
+    l: Vec<f64>,
+    d: Vec<f64>,
+}
+
+/// Fritsch-Carlson slopes of the monotone cubic Hermite interpolant through (t_k, y_k), in y per t.
+fn monotone_slopes(t: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = t.len();
+    let h: Vec<f64> = (0..n - 1).map(|k| t[k + 1] - t[k]).collect();
+    let del: Vec<f64> = (0..n - 1).map(|k| (y[k + 1] - y[k]) / h[k]).collect();
+    if n == 2 {
+        return vec![del[0], del[0]];
+    }
+    let mut d = vec![0.0; n];
+    for k in 1..n - 1 {
+        if del[k - 1] * del[k] > 0.0 {
+            let (w1, w2) = (2.0 * h[k] + h[k - 1], h[k] + 2.0 * h[k - 1]);
+            d[k] = (w1 + w2) / (w1 / del[k - 1] + w2 / del[k]);
+        }
+    }
+    let end = |h0: f64, h1: f64, d0: f64, d1: f64| {
+        let s = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+        if s * d0 <= 0.0 {
+            0.0
+        } else if d0 * d1 <= 0.0 && s.abs() > 3.0 * d0.abs() {
+            3.0 * d0
+        } else {
+            s
+        }
+    };
+    d[0] = end(h[0], h[1], del[0], del[1]);
+    d[n - 1] = end(h[n - 2], h[n - 3], del[n - 2], del[n - 3]);
+    d
+}
+
+impl PrescribedLength {
+    /// Validate and build for `model` from the start time `t0` (s), the rows' times `t` (s from `t0`)
+    /// and lengths `l` (m): at least 2 rows, as many lengths as times, `t[0] = 0`, the times finite and
+    /// strictly increasing, the lengths finite, > 0 and within the tether on board. The errors name
+    /// the keys `t_s[k]`, `length_m[k]`. With `v0` (m/s) the first row's slope is `v0` (the rate the
+    /// phase starts with, so that the program starts on the chain's state) instead of the end formula
+    /// (monotone on the first interval while 0 <= v0 <= 3 times its secant).
+    pub fn new(
+        model: NominalModel,
+        t0: f64,
+        t: Vec<f64>,
+        l: Vec<f64>,
+        v0: Option<f64>,
+    ) -> Result<Self, ParamError> {
+        // the times' checks are the tension table's
+        TabulatedTension::new(t0, t.clone(), vec![0.0; t.len()])?;
+        if l.len() != t.len() {
+            return Err(ParamError::new(
+                "length_m",
+                l.len() as f64,
+                format!("(rows) must have as many rows as t_s ({})", t.len()),
+            ));
+        }
+        for (k, v) in l.iter().enumerate() {
+            let key = format!("length_m[{k}]");
+            crate::params::positive(&key, *v)?;
+            model.sys.check_length(&key, *v)?;
+        }
+        let mut d = monotone_slopes(&t, &l);
+        if let Some(v) = v0 {
+            d[0] = crate::params::finite("V0", v)?;
+        }
+        Ok(Self { model, t0, t, l, d })
+    }
+
+    /// Start time, s (absolute).
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+
+    /// End time of the table, s (absolute).
+    pub fn t_end(&self) -> f64 {
+        self.t0 + self.t[self.t.len() - 1]
+    }
+
+    /// The program's (L, L', L'') at time `t` (s, absolute) in interval `mode` (m, m/s, m/s^2); after
+    /// the table (mode n-1) the last row's length moved at its last rate, L'' = 0.
+    pub fn length_in(&self, mode: usize, t: f64) -> (f64, f64, f64) {
+        let n = self.t.len();
+        if mode + 1 >= n {
+            let dt = t - self.t_end();
+            return (self.l[n - 1] + self.d[n - 1] * dt, self.d[n - 1], 0.0);
+        }
+        let k = mode;
+        let h = self.t[k + 1] - self.t[k];
+        let s = (t - self.t0 - self.t[k]) / h;
+        let (y0, y1, m0, m1) = (self.l[k], self.l[k + 1], h * self.d[k], h * self.d[k + 1]);
+        let (s2, s3) = (s * s, s * s * s);
+        let l = (2.0 * s3 - 3.0 * s2 + 1.0) * y0
+            + (s3 - 2.0 * s2 + s) * m0
+            + (-2.0 * s3 + 3.0 * s2) * y1
+            + (s3 - s2) * m1;
+        let dl = ((6.0 * s2 - 6.0 * s) * y0
+            + (3.0 * s2 - 4.0 * s + 1.0) * m0
+            + (-6.0 * s2 + 6.0 * s) * y1
+            + (3.0 * s2 - 2.0 * s) * m1)
+            / h;
+        let ddl = ((12.0 * s - 6.0) * y0
+            + (6.0 * s - 4.0) * m0
+            + (-12.0 * s + 6.0) * y1
+            + (6.0 * s - 2.0) * m1)
+            / (h * h);
+        (l, dl, ddl)
+    }
+
+    /// The program's (L, L', L'') at time `t` (s, absolute), m, m/s, m/s^2.
+    pub fn length(&self, t: f64) -> (f64, f64, f64) {
+        self.length_in(self.initial_mode(t, &[]), t)
+    }
+
+    /// The inverse dynamics: the tension F_n (N) under which the model's L'' at the state `y` (layout
+    /// [`crate::nominal::STATE_LEN`], its first six) is `l_dd` (m/s^2).
+    pub fn inverse_tension(&self, y: &[f64], l_dd: f64) -> f64 {
+        let m = [y[0], y[1], y[2], y[3], y[4], y[5]];
+        let a0 = self.model.accelerations(&m, 0.0)[0];
+        let a1 = self.model.accelerations(&m, 1.0)[0];
+        (l_dd - a0) / (a1 - a0)
+    }
+}
+
+impl TensionLaw for PrescribedLength {
+    fn parameters(&self) -> Vec<(&'static str, f64)> {
+        let n = self.t.len();
+        vec![
+            ("rows", n as f64),
+            ("table_end_s", self.t[n - 1]),
+            ("L_first_m", self.l[0]),
+            ("L_last_m", self.l[n - 1]),
+            ("V_first_m_per_s", self.d[0]),
+        ]
+    }
+    fn name(&self) -> String {
+        format!(
+            "length table, {} rows over {} s, {} m to {} m",
+            self.t.len(),
+            self.t[self.t.len() - 1],
+            self.l[0],
+            self.l[self.l.len() - 1]
+        )
+    }
+    fn mode_name(&self, mode: usize) -> &'static str {
+        if mode + 1 >= self.t.len() {
+            "after the length table"
+        } else {
+            "length table"
+        }
+    }
+    fn initial_mode(&self, t: f64, _y: &[f64]) -> usize {
+        let rel = t - self.t0;
+        self.t
+            .partition_point(|x| *x <= rel)
+            .saturating_sub(1)
+            .min(self.t.len() - 1)
+    }
+    fn tension(&self, mode: usize, t: f64, y: &[f64]) -> f64 {
+        self.inverse_tension(y, self.length_in(mode, t).2)
+    }
+    fn switch_count(&self) -> usize {
+        1
+    }
+    fn switches(&self, mode: usize, t: f64, _y: &[f64], g: &mut [f64]) {
+        g[0] = if mode + 1 < self.t.len() {
+            t - (self.t0 + self.t[mode + 1])
+        } else {
+            1.0
+        };
+    }
+    fn next_mode(&self, mode: usize, _k: usize, t: f64, y: &[f64]) -> usize {
         (mode + 1)
             .max(self.initial_mode(t, y))
             .min(self.t.len() - 1)

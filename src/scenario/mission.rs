@@ -6,7 +6,8 @@
 //! ```toml
 //! [[phase]]
 //! name = "stage 2"
-//! law = "relay27"        # "law24", "relay27", "hold", "constant_tension", "tension_table"
+//! law = "relay27"        # "law24", "relay27", "hold", "constant_tension", "tension_table",
+//!                        # "length_table"
 //! F_min_N = 0.02         # the law's keys (below)
 //! F_max_N = 0.3
 //! L_end_km = 30.0
@@ -20,8 +21,11 @@
 //! brake's force, above the tension to hold); `constant_tension`: `F_N`; `tension_table`: `t_s` (s
 //! from the phase's start, strictly increasing, the first 0) and `tension_N` (N, >= 0), as many rows
 //! each, at least 2: the nominal tension, linear between rows and held at the last value after the
-//! table (a program law: its end is the program's end, where L' falls through 0, by default). A key of
-//! another law is an error naming it.
+//! table (a program law: its end is the program's end, where L' falls through 0, by default);
+//! `length_table`: `t_s` as for the tension table and `length_m` (m; the first within 0.1 % of the
+//! chain's length at the phase's start, checked when the phase starts): the nominal length by monotone
+//! cubic Hermite interpolation, its tension by inverse dynamics (a program law ending with its table).
+//! A key of another law is an error naming it.
 //!
 //! The chain is discretised for the longest length the file names (the laws' `L_end_km`, the
 //! `end_length_km` ends, a tension table's optional `L_max_km`); a tension table reaches a length only
@@ -49,6 +53,9 @@ pub enum PhaseLawName {
     ConstantTension,
     /// A prescribed nominal tension: a table of time and tension, tracked by the feedback (23).
     TensionTable,
+    /// A prescribed nominal length: a table of time and length (monotone cubic Hermite), the tension
+    /// by inverse dynamics, tracked by the feedback (23).
+    LengthTable,
 }
 
 /// `[[phase]]`: one phase after the file's own program.
@@ -88,6 +95,9 @@ pub struct PhaseSection {
     /// Tension table: the rows' nominal tensions, N (>= 0; linear between rows, the last one held
     /// after the table).
     pub tension_N: Option<Vec<f64>>,
+    /// Length table: the rows' nominal lengths, m (the first within 0.1 % of the chain's length at the
+    /// phase's start).
+    pub length_m: Option<Vec<f64>>,
     /// Tension table: the longest length the phase is expected to reach, km (the chain is discretised
     /// for the longest length of the mission; a table names none of its own).
     pub L_max_km: Option<f64>,
@@ -337,6 +347,9 @@ impl Scenario {
                 PhaseLaw::Law24 { l_end, .. } | PhaseLaw::Relay27 { l_end, .. } => {
                     l_max = l_max.max(*l_end)
                 }
+                PhaseLaw::LengthTable { length, .. } => {
+                    l_max = length.iter().fold(l_max, |a, b| a.max(*b))
+                }
                 PhaseLaw::Constant { .. } | PhaseLaw::TensionTable { .. } => {}
             }
             if let PhaseEnd::Length(l) = phase.end {
@@ -420,8 +433,13 @@ impl Scenario {
             PhaseLawName::Hold => &["holding_force_N"],
             PhaseLawName::ConstantTension => &["F_N"],
             PhaseLawName::TensionTable => &["t_s", "tension_N", "L_max_km"],
+            PhaseLawName::LengthTable => &["t_s", "length_m"],
         };
-        for (name, v) in [("t_s", &p.t_s), ("tension_N", &p.tension_N)] {
+        for (name, v) in [
+            ("t_s", &p.t_s),
+            ("tension_N", &p.tension_N),
+            ("length_m", &p.length_m),
+        ] {
             if let Some(v) = v {
                 if !allowed.contains(&name) {
                     return Err(ParamError::choice(
@@ -580,6 +598,27 @@ impl Scenario {
                 }
                 PhaseLaw::TensionTable { t, tension }
             }
+            PhaseLawName::LengthTable => {
+                let (t, length) = table(
+                    &k,
+                    ("t_s", p.t_s.as_deref()),
+                    ("length_m", p.length_m.as_deref()),
+                    law_name(p.law),
+                )?;
+                for (j, l) in length.iter().enumerate() {
+                    check(
+                        &k(&format!("length_m[{j}]")),
+                        *l,
+                        Range::closed(1.0, 1e7),
+                        "a tether length, m",
+                    )?;
+                }
+                PhaseLaw::LengthTable {
+                    t,
+                    length,
+                    key: k("length_m"),
+                }
+            }
         };
         let t_max = check(
             &k("t_max_s"),
@@ -599,7 +638,10 @@ impl Scenario {
         .collect();
         let program_law = matches!(
             p.law,
-            PhaseLawName::Law24 | PhaseLawName::Relay27 | PhaseLawName::TensionTable
+            PhaseLawName::Law24
+                | PhaseLawName::Relay27
+                | PhaseLawName::TensionTable
+                | PhaseLawName::LengthTable
         );
         let end = match ends.as_slice() {
             [] if program_law => PhaseEnd::Program { extra: 0.0 },
@@ -619,7 +661,7 @@ impl Scenario {
                     return Err(ParamError::new(
                         k(n),
                         *v,
-                        "applies to the program laws (law24, relay27, tension_table) only",
+                        "applies to the program laws (law24, relay27, tension_table, length_table) only",
                     ))
                 }
                 "duration_s" => PhaseEnd::Duration(check(
@@ -802,5 +844,6 @@ fn law_name(l: PhaseLawName) -> &'static str {
         PhaseLawName::Hold => "hold",
         PhaseLawName::ConstantTension => "constant_tension",
         PhaseLawName::TensionTable => "tension_table",
+        PhaseLawName::LengthTable => "length_table",
     }
 }
