@@ -5,6 +5,8 @@
 //! bit; bad phases are refused naming the key. None of the parameter sets is a paper case or the
 //! YES2-class case.
 
+mod common;
+
 use tether_deploy::app::mission::{cut_tether, release_capsule, release_sweep};
 use tether_deploy::chain::mission::sample_angle;
 use tether_deploy::chain::simulate::MechanismMode;
@@ -12,48 +14,7 @@ use tether_deploy::design::relay::RelayProblem;
 use tether_deploy::nominal::NominalState;
 use tether_deploy::scenario::Scenario;
 
-/// A small two-stage mission at 800 km: law (24) to 2 km, a hold, the relay from rest to 5 km, a swing
-/// to an angle. `extra` is appended (environment, release).
-fn mission_text(kind: &str, phases: &str, extra: &str) -> String {
-    format!(
-        r#"title = "test mission"
-kind = "{kind}"
-[system]
-m1_kg = 60.0
-m2_kg = 8.0
-rho_kg_per_km = 0.25
-[orbit]
-altitude_km = 800.0
-[initial]
-V0_m_per_s = 2.0
-L0_m = 0.01
-[law]
-kind = "law24"
-a = 4.0
-b = 4.0
-L_end_km = 2.0
-F_min_N = 0.005
-[stop]
-kind = "length_and_rate"
-delta_l_m = 20.0
-delta_V_m_per_s = 0.01
-t_max_s = 30000.0
-[solver]
-rtol = 1e-10
-[chain]
-segment_km = 0.5
-stiffness_N = 5000.0
-m_i_kg = 0.2
-p_l_N_per_m = 0.243
-p_V_N_s_per_m = 7.824
-rtol = 1e-8
-dt_out_s = 10.0
-points_every = 0
-{extra}
-{phases}
-"#
-    )
-}
+use common::small_mission as mission_text;
 
 const PHASES: &str = r#"
 [[phase]]

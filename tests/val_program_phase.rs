@@ -4,6 +4,8 @@
 //! table that copies a designed relay (27) flies the chain as the relay does; bad tables are refused
 //! naming the key as written. None of the parameter sets is a paper case or the YES2-class case.
 
+mod common;
+
 use tether_deploy::control::laws::{Law24, TabulatedTension};
 use tether_deploy::control::program::{NominalProgram, ProgramSpec, StopCondition};
 use tether_deploy::nominal::{NominalModel, NominalState};
@@ -146,45 +148,9 @@ fn tension_table_sampled_from_law24_reproduces_its_program_at_second_order() {
     );
 }
 
-/// A small mission at 800 km: law (24) to 2 km, then the `phases`.
+/// A small mission at 800 km: law (24) to 2 km, then the `phases` ([`common::small_mission`]).
 fn mission_text(phases: &str) -> String {
-    format!(
-        r#"title = "program phase test mission"
-kind = "mission"
-[system]
-m1_kg = 60.0
-m2_kg = 8.0
-rho_kg_per_km = 0.25
-[orbit]
-altitude_km = 800.0
-[initial]
-V0_m_per_s = 2.0
-L0_m = 0.01
-[law]
-kind = "law24"
-a = 4.0
-b = 4.0
-L_end_km = 2.0
-F_min_N = 0.005
-[stop]
-kind = "length_and_rate"
-delta_l_m = 20.0
-delta_V_m_per_s = 0.01
-t_max_s = 30000.0
-[solver]
-rtol = 1e-10
-[chain]
-segment_km = 0.5
-stiffness_N = 5000.0
-m_i_kg = 0.2
-p_l_N_per_m = 0.243
-p_V_N_s_per_m = 7.824
-rtol = 1e-8
-dt_out_s = 10.0
-points_every = 0
-{phases}
-"#
-    )
+    common::small_mission("mission", phases, "")
 }
 
 const HOLD: &str = r#"

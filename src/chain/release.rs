@@ -450,39 +450,8 @@ pub fn propagate(
         let progressed = out.t > t;
         t = out.t;
         y = out.y;
-        match out.reason {
-            StopReason::EndTime => break EndKind::TimeLimit,
-            StopReason::Root { index: 0 } => break EndKind::Interface,
-            StopReason::Root { .. } => {
-                let rv = y[0] * y[3] + y[1] * y[4] + y[2] * y[5];
-                if rv > 0.0 {
-                    break EndKind::Perigee;
-                }
-                // an apogee: go on from it
-                stalls = if progressed { 0 } else { stalls + 1 };
-                if stalls > MAX_STALLS {
-                    return Err(ReleaseError::Solver {
-                        t0: t,
-                        source: SolverError::Failed {
-                            t,
-                            y: y.clone(),
-                            reason: format!(
-                                "{MAX_STALLS} restarts at an apogee without progress in time"
-                            ),
-                        },
-                    });
-                }
-            }
-            StopReason::Observer => {
-                return Err(ReleaseError::Solver {
-                    t0: t,
-                    source: SolverError::Failed {
-                        t,
-                        y: y.clone(),
-                        reason: "the integration stopped without a cause".to_string(),
-                    },
-                })
-            }
+        if let Some(end) = segment_end(out.reason, t, &y, progressed, &mut stalls)? {
+            break end;
         }
     };
     let r_end = [y[0], y[1], y[2]];
@@ -517,7 +486,48 @@ pub fn propagate(
 }
 
 /// Angle of `v` above the plane normal to `r` (geocentric horizontal), rad; 0 for a zero vector.
-fn path_angle(r: [f64; 3], v: [f64; 3]) -> f64 {
+/// How a free flight's integration segment ended (shared with [`super::tether_flight`], whose state also
+/// starts with the tracked body's r and v): `Some(end)` to stop there, `None` at an apogee (go on from
+/// it: the perigee root fires at both apsides), an error after [`MAX_STALLS`] apogee restarts without
+/// progress in time or for a stop without a cause. `stalls` counts the restarts.
+pub(crate) fn segment_end(
+    reason: StopReason,
+    t: f64,
+    y: &[f64],
+    progressed: bool,
+    stalls: &mut usize,
+) -> Result<Option<EndKind>, ReleaseError> {
+    let failed = |reason: String| ReleaseError::Solver {
+        t0: t,
+        source: SolverError::Failed {
+            t,
+            y: y.to_vec(),
+            reason,
+        },
+    };
+    match reason {
+        StopReason::EndTime => Ok(Some(EndKind::TimeLimit)),
+        StopReason::Root { index: 0 } => Ok(Some(EndKind::Interface)),
+        StopReason::Root { .. } => {
+            if y[0] * y[3] + y[1] * y[4] + y[2] * y[5] > 0.0 {
+                return Ok(Some(EndKind::Perigee));
+            }
+            *stalls = if progressed { 0 } else { *stalls + 1 };
+            if *stalls > MAX_STALLS {
+                return Err(failed(format!(
+                    "{MAX_STALLS} restarts at an apogee without progress in time"
+                )));
+            }
+            Ok(None)
+        }
+        StopReason::Observer => Err(failed(
+            "the integration stopped without a cause".to_string(),
+        )),
+    }
+}
+
+/// Flight-path angle of the velocity v at r, rad: asin(r . v / (|r| |v|)) (0 for a zero vector).
+pub(crate) fn path_angle(r: [f64; 3], v: [f64; 3]) -> f64 {
     let d = norm(r) * norm(v);
     if d == 0.0 {
         0.0

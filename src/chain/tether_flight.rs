@@ -37,12 +37,12 @@
 use super::environment::{Atmosphere, Environment};
 use super::forces::gravity_difference;
 use super::release::{
-    geodetic, geodetic_altitude, osculating, EarthFrame, Elements, EndKind, Geodetic, ReleaseError,
-    Stop, TrackPoint, TRACK_INTERVAL,
+    geodetic, geodetic_altitude, osculating, path_angle, segment_end, EarthFrame, Elements,
+    EndKind, Geodetic, ReleaseError, Stop, TrackPoint, TRACK_INTERVAL,
 };
 use super::Chain;
 use crate::params::{format_value, ParamError};
-use crate::solver::{integrate, Control, Events, Settings, SolverError, StopReason, Tolerances};
+use crate::solver::{integrate, Control, Events, Settings, Tolerances};
 
 /// A freed piece of tether with its end body (module documentation). SI units. Point 0 is the cut end,
 /// the last point the end body.
@@ -399,36 +399,8 @@ pub fn propagate_piece(
         let progressed = out.t > t;
         t = out.t;
         y = out.y;
-        match out.reason {
-            StopReason::EndTime => break EndKind::TimeLimit,
-            StopReason::Root { index: 0 } => break EndKind::Interface,
-            StopReason::Root { .. } => {
-                if y[0] * y[3] + y[1] * y[4] + y[2] * y[5] > 0.0 {
-                    break EndKind::Perigee;
-                }
-                // an apogee: go on from it
-                stalls = if progressed { 0 } else { stalls + 1 };
-                if stalls > 8 {
-                    return Err(ReleaseError::Solver {
-                        t0: t,
-                        source: SolverError::Failed {
-                            t,
-                            y: y.clone(),
-                            reason: "8 restarts at an apogee without progress in time".to_string(),
-                        },
-                    });
-                }
-            }
-            StopReason::Observer => {
-                return Err(ReleaseError::Solver {
-                    t0: t,
-                    source: SolverError::Failed {
-                        t,
-                        y: y.clone(),
-                        reason: "the integration stopped without a cause".to_string(),
-                    },
-                })
-            }
+        if let Some(end) = segment_end(out.reason, t, &y, progressed, &mut stalls)? {
+            break end;
         }
     };
     ledger = ledger.max((model.energy(&y) + y[iw_drag] + y[iw_damp] - energy0).abs());
@@ -652,15 +624,6 @@ impl Model<'_> {
                 self.piece.masses[k] * dot(h, p)
             })
             .sum()
-    }
-}
-
-fn path_angle(r: [f64; 3], v: [f64; 3]) -> f64 {
-    let d = norm(r) * norm(v);
-    if d == 0.0 {
-        0.0
-    } else {
-        (dot(r, v) / d).clamp(-1.0, 1.0).asin()
     }
 }
 

@@ -285,3 +285,47 @@ pub fn tilted_chain(
     y[idx_l(n)] = length;
     (chain, y)
 }
+
+/// A small mission scenario at 800 km (the tests of `val_mission` and `val_program_phase`): a 60 kg and
+/// an 8 kg body, law (24) to 2 km as the first phase, then `phases`; `kind` is the scenario kind and
+/// `extra` is inserted before the phases (environment, release).
+pub fn small_mission(kind: &str, phases: &str, extra: &str) -> String {
+    format!(
+        r#"title = "test mission"
+kind = "{kind}"
+[system]
+m1_kg = 60.0
+m2_kg = 8.0
+rho_kg_per_km = 0.25
+[orbit]
+altitude_km = 800.0
+[initial]
+V0_m_per_s = 2.0
+L0_m = 0.01
+[law]
+kind = "law24"
+a = 4.0
+b = 4.0
+L_end_km = 2.0
+F_min_N = 0.005
+[stop]
+kind = "length_and_rate"
+delta_l_m = 20.0
+delta_V_m_per_s = 0.01
+t_max_s = 30000.0
+[solver]
+rtol = 1e-10
+[chain]
+segment_km = 0.5
+stiffness_N = 5000.0
+m_i_kg = 0.2
+p_l_N_per_m = 0.243
+p_V_N_s_per_m = 7.824
+rtol = 1e-8
+dt_out_s = 10.0
+points_every = 0
+{extra}
+{phases}
+"#
+    )
+}
