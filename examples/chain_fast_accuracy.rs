@@ -12,7 +12,10 @@
 //! made (both sample series are interpolated by cubics: the samples after an event are not at the same
 //! times in two runs). With `TRACK_MAX=1` as well, one line per method: its wall time and the largest
 //! such distance over the run (every output interval) and at the end, for work-precision. With
-//! `DAMP=ETA` the links get the damping ETA N s (a diagnostic: a damped tether is another model).
+//! `DAMP=ETA` the links get the damping ETA N s (a diagnostic: a damped tether is another model). With
+//! `VEL_SCALE=V` (m/s) and `POS_SCALE=P` (m) the error weights' absolute scales of the velocities and
+//! positions replace the scenario's (1 m/s and 1 km; `chain::tolerances`): how many steps the velocity
+//! weights cost, for `validation/CHAIN.md`.
 use std::path::Path;
 use tether_deploy::app::studies::{run_case, Variant};
 use tether_deploy::chain::simulate::ChainMethod;
@@ -40,6 +43,12 @@ fn main() {
         cs.spec.params =
             tether_deploy::chain::ChainParams::new(p.mu, p.stiffness, d.parse().unwrap(), p.m_i)
                 .unwrap();
+    }
+    if let Ok(v) = std::env::var("VEL_SCALE") {
+        cs.spec.vel_scale = v.parse().unwrap();
+    }
+    if let Ok(v) = std::env::var("POS_SCALE") {
+        cs.spec.pos_scale = v.parse().unwrap();
     }
     if let Ok(r) = std::env::var("TRACK_VS") {
         // time history of the end-body difference against a reference method (cubic interpolation of

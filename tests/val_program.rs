@@ -303,3 +303,61 @@ fn val_input_bad_scenarios_name_the_key_and_write_nothing() {
         assert_rejected(&format!("bad_{name}"), &text, key);
     }
 }
+
+#[test]
+fn val_program_cursor_lookups_are_bitwise_the_plain_lookups() {
+    // NominalProgram::at_from (the cursor the feedback keeps) must return exactly what at returns,
+    // whatever the cursor holds: every knot time (where the intervals change), the switch instant,
+    // times between knots, before the start and after the end, visited forwards, backwards and at
+    // random, each from a cursor left by the previous lookup and from a stale or out-of-range one.
+    use proptest::prelude::*;
+    use tether_deploy::control::program::ProgramCursor;
+    let model = NominalModel::new(
+        SystemParams::new(12.0, 8.0, 0.3e-3).unwrap(),
+        Orbit::circular(Earth::default(), 900e3).unwrap(),
+    );
+    let relay = Relay27::new(0.015, 0.3, 3000.0).unwrap();
+    let s = separation_state(3.0);
+    let spec = ProgramSpec {
+        stop: StopCondition::RateZero,
+        t0: s.l / s.l_dot,
+        t_max: 20000.0,
+        rtol: 1e-8,
+    };
+    let p = NominalProgram::build(&model, &relay, &s, &spec).unwrap();
+    assert_eq!(p.switches.len(), 1, "two segments");
+    let bits = |q: &tether_deploy::control::program::ProgramPoint| {
+        let mut v: Vec<u64> = q.y.iter().map(|x| x.to_bits()).collect();
+        v.extend([q.t.to_bits(), q.f_n.to_bits(), q.mode as u64]);
+        v
+    };
+    let mut times: Vec<f64> = p.knots().iter().map(|k| k.t).collect();
+    let mids: Vec<f64> = times.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    times.extend(mids);
+    times.extend([
+        p.switches[0].t,
+        p.t_start() - 5.0,
+        p.t_end() + 5.0,
+        f64::NAN,
+    ]);
+    times.sort_by(f64::total_cmp);
+    let mut cursor = ProgramCursor::default();
+    for order in [false, true] {
+        let seq: Vec<f64> = if order {
+            times.iter().rev().copied().collect()
+        } else {
+            times.clone()
+        };
+        for &t in &seq {
+            assert_eq!(bits(&p.at_from(t, &mut cursor)), bits(&p.at(t)), "t = {t}");
+        }
+    }
+    let n = times.len();
+    proptest!(ProptestConfig::with_cases(2000), |(i in 0..n, seg in 0usize..4, knot in 0usize..5000)| {
+        let mut c = ProgramCursor { segment: seg, knot };
+        prop_assert_eq!(bits(&p.at_from(times[i], &mut c)), bits(&p.at(times[i])));
+        // and from the cursor that lookup left, at the next time
+        let j = (i + 1) % n;
+        prop_assert_eq!(bits(&p.at_from(times[j], &mut c)), bits(&p.at(times[j])));
+    });
+}

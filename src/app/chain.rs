@@ -10,6 +10,7 @@ use crate::chain::simulate::{ChainRun, ChainSpec};
 use crate::control::program::NominalProgram;
 use crate::scenario::{ChainScenario, Quantity};
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::path::Path;
 
 /// Run a chain case with a progress bar on a terminal (indicatif draws nothing when stderr is not one).
@@ -125,6 +126,8 @@ pub fn series_csv(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> S
          x21_m,y21_m,z21_m,x21_nominal_m,y21_nominal_m,z21_nominal_m,cm_altitude_deviation_m,\
          energy_J,work_brake_J,work_rest_J,insertions_energy_J,balance_residual_J\n",
     );
+    // 21 numbers of 18-19 characters and the mode per line
+    s.reserve(run.samples.len() * 420);
     for smp in &run.samples {
         let q = p.at(smp.t);
         let vn = if smp.t > p.t_end() { 0.0 } else { q.v() };
@@ -142,10 +145,11 @@ pub fn series_csv(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> S
             smp.v_l - vn,
             smp.t0,
         ];
+        // written into the one buffer (`write!` to a String cannot fail): no string per value
         for v in vals {
-            s.push_str(&format!("{:.12e},", v + 0.0));
+            let _ = write!(s, "{:.12e},", v + 0.0);
         }
-        s.push_str(&format!("{:?}", smp.mode));
+        let _ = write!(s, "{:?}", smp.mode);
         let rest = [
             a[0],
             a[1],
@@ -161,7 +165,7 @@ pub fn series_csv(spec: &ChainSpec, p: &NominalProgram<'_>, run: &ChainRun) -> S
             smp.energy + smp.w_brake + smp.w_rest + smp.w_drag - smp.w_insert - e0,
         ];
         for v in rest {
-            s.push_str(&format!(",{:.12e}", v + 0.0));
+            let _ = write!(s, ",{:.12e}", v + 0.0);
         }
         s.push('\n');
     }
@@ -202,13 +206,14 @@ pub fn points_csv(run: &ChainRun) -> String {
         let b1 = smp.points[0];
         for (k, p) in smp.points.iter().enumerate() {
             let d = to_orbital(smp, [p[0] - b1[0], p[1] - b1[1], p[2] - b1[2]]);
-            s.push_str(&format!(
-                "{:.12e},{k},{:.12e},{:.12e},{:.12e}\n",
+            let _ = writeln!(
+                s,
+                "{:.12e},{k},{:.12e},{:.12e},{:.12e}",
                 smp.t,
                 d[0] + 0.0,
                 d[1] + 0.0,
                 d[2] + 0.0
-            ));
+            );
         }
     }
     s

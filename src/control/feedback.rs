@@ -1,6 +1,6 @@
 //! The feedback law (23) of the braking mechanism, driven by a nominal program.
 
-use crate::control::program::{NominalProgram, ProgramPoint};
+use crate::control::program::{NominalProgram, ProgramCursor, ProgramPoint};
 use std::cell::Cell;
 
 /// The feedback law (23) as the brake force of the mechanism, eq. (23) with the nominal program of the
@@ -19,7 +19,9 @@ use std::cell::Cell;
 /// the time's bits): an integrator step evaluates the law and the tracked nominal several times at the
 /// same instant (the brake force of the step, the root functions, the observer), and the program lookup
 /// (a search, a Hermite interpolation and the law's tension) is then done once. The memo returns the very
-/// point [`NominalProgram::at`] returns for that time, so the results are bitwise the same. It is a
+/// point [`NominalProgram::at`] returns for that time, so the results are bitwise the same; other times
+/// are looked up from the last one's place in the program ([`NominalProgram::at_from`], also bitwise
+/// the same). It is a
 /// [`Cell`]: a `Feedback` belongs to one run on one thread (it is not `Sync`); parallel studies build
 /// one per run.
 pub struct Feedback<'p, 'a> {
@@ -33,6 +35,8 @@ pub struct Feedback<'p, 'a> {
     pub rho: f64,
     /// The last lookup: the bits of its time and the program's point there.
     memo: Cell<Option<(u64, ProgramPoint)>>,
+    /// Where the last lookup fell in the program ([`NominalProgram::at_from`]).
+    cursor: Cell<ProgramCursor>,
 }
 
 impl<'p, 'a> Feedback<'p, 'a> {
@@ -45,6 +49,7 @@ impl<'p, 'a> Feedback<'p, 'a> {
             p_v,
             rho,
             memo: Cell::new(None),
+            cursor: Cell::new(ProgramCursor::default()),
         }
     }
 
@@ -57,7 +62,9 @@ impl<'p, 'a> Feedback<'p, 'a> {
                 return p;
             }
         }
-        let p = self.program.at(t);
+        let mut cursor = self.cursor.get();
+        let p = self.program.at_from(t, &mut cursor);
+        self.cursor.set(cursor);
         self.memo.set(Some((bits, p)));
         p
     }

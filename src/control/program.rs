@@ -81,6 +81,26 @@ struct Segment {
     knots: Vec<Knot>,
 }
 
+/// Where the last lookup of [`NominalProgram::at_from`] fell: its segment and knot interval (indices; the
+/// default starts at the first). A run keeps one so that successive lookups at nearby times skip the
+/// searches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ProgramCursor {
+    /// Index of the segment.
+    pub segment: usize,
+    /// Index of the knot ending the interval (>= 1).
+    pub knot: usize,
+}
+
+impl Default for ProgramCursor {
+    fn default() -> Self {
+        Self {
+            segment: 0,
+            knot: 1,
+        }
+    }
+}
+
 /// One interpolated point of a program (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProgramPoint {
@@ -270,17 +290,45 @@ impl<'a> NominalProgram<'a> {
     /// The program at time `t` (clamped to the recorded interval). At a switch instant the point after the
     /// switch is returned.
     pub fn at(&self, t: f64) -> ProgramPoint {
+        self.at_from(t, &mut ProgramCursor::default())
+    }
+
+    /// [`Self::at`] with a cursor: the segment and knot interval of the last lookup are tried first (then
+    /// the next interval), and searched for only when `t` lies in neither; the cursor is left at the
+    /// interval used. The point returned is bitwise that of [`Self::at`] whatever the cursor holds: the
+    /// interval is accepted only where the searches of [`Self::at`] would find it.
+    pub fn at_from(&self, t: f64, cursor: &mut ProgramCursor) -> ProgramPoint {
         let t = t.clamp(self.t_start(), self.t_end());
-        // last segment starting at or before t
-        let si = self
-            .segments
-            .partition_point(|s| s.knots[0].t <= t)
-            .saturating_sub(1);
-        let seg = &self.segments[si];
+        let starts_by = |si: usize| self.segments[si].knots[0].t <= t;
+        let nseg = self.segments.len();
+        // the last segment starting at or before t (the first if none does)
+        let seg_holds = |si: usize| {
+            si < nseg && (si == 0 || starts_by(si)) && (si + 1 == nseg || !starts_by(si + 1))
+        };
+        if !seg_holds(cursor.segment) {
+            cursor.segment = self
+                .segments
+                .partition_point(|s| s.knots[0].t <= t)
+                .saturating_sub(1);
+            cursor.knot = 1;
+        }
+        let seg = &self.segments[cursor.segment];
         let k = &seg.knots;
-        let i = k
-            .partition_point(|kn| kn.t <= t)
-            .clamp(1, k.len().max(2) - 1);
+        let last = k.len().max(2) - 1;
+        // the interval (i - 1, i) that the clamped count of knots at or before t gives
+        let knot_holds = |i: usize| {
+            (1..=last).contains(&i)
+                && (i == 1 || k[i - 1].t <= t)
+                && (i == last || k.get(i).is_some_and(|kn| kn.t > t))
+        };
+        if !knot_holds(cursor.knot) {
+            cursor.knot = if knot_holds(cursor.knot + 1) {
+                cursor.knot + 1
+            } else {
+                k.partition_point(|kn| kn.t <= t).clamp(1, last)
+            };
+        }
+        let i = cursor.knot;
         let y = if k.len() == 1 {
             k[0].y
         } else {
