@@ -128,7 +128,7 @@ pub fn grid_csv(grid: &GridResult) -> String {
 /// caller). Returns a human-readable summary.
 ///
 /// The (a, b) grid's evaluations (and the scenario's own point) are added to the optimiser's candidate
-/// starts ([`tune_with`]).
+/// starts ([`crate::design::tuning::tune_with`]).
 ///
 /// The scenario's `F_min_N` is the clamp (required), `F_max_N` a constraint, `V_min_m_per_s`,
 /// `V_max_m_per_s` the limits of (25); its stop tolerances, t_max and rtol are used as they are.

@@ -99,7 +99,7 @@ fn controller_sweep(
                 let col = PALETTE[(i + 2) % PALETTE.len()];
                 f = f.series(
                     Series::new(
-                        format!("predicted {what}, {name}: {}", format_number(*tc, 4)),
+                        format!("predicted {what}, {name}: {} s", format_number(*tc, 4)),
                         [(*tc, ymin * 0.5), (*tc, ymax * 2.0)],
                     )
                     .color(col.0, col.1, col.2)
