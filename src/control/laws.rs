@@ -364,12 +364,7 @@ impl TensionLaw for TabulatedTension {
         }
     }
     fn initial_mode(&self, t: f64, _y: &[f64]) -> usize {
-        // the interval [t_k, t_{k+1}) holding t; n-1 at and after the table's end
-        let rel = t - self.t0;
-        self.t
-            .partition_point(|x| *x <= rel)
-            .saturating_sub(1)
-            .min(self.t.len() - 1)
+        table_row(&self.t, self.t0, t)
     }
     fn tension(&self, mode: usize, t: f64, _y: &[f64]) -> f64 {
         let n = self.t.len();
@@ -384,11 +379,7 @@ impl TensionLaw for TabulatedTension {
         1
     }
     fn switches(&self, mode: usize, t: f64, _y: &[f64], g: &mut [f64]) {
-        g[0] = if mode + 1 < self.t.len() {
-            t - (self.t0 + self.t[mode + 1])
-        } else {
-            1.0
-        };
+        g[0] = table_switch(&self.t, self.t0, mode, t);
     }
     fn next_mode(&self, mode: usize, _k: usize, t: f64, y: &[f64]) -> usize {
         // the next interval, or a later one when the located instant is already past it (rows closer
@@ -575,11 +566,7 @@ impl TensionLaw for PrescribedLength {
         }
     }
     fn initial_mode(&self, t: f64, _y: &[f64]) -> usize {
-        let rel = t - self.t0;
-        self.t
-            .partition_point(|x| *x <= rel)
-            .saturating_sub(1)
-            .min(self.t.len() - 1)
+        table_row(&self.t, self.t0, t)
     }
     fn tension(&self, mode: usize, t: f64, y: &[f64]) -> f64 {
         self.inverse_tension(y, self.length_in(mode, t).2)
@@ -588,15 +575,31 @@ impl TensionLaw for PrescribedLength {
         1
     }
     fn switches(&self, mode: usize, t: f64, _y: &[f64], g: &mut [f64]) {
-        g[0] = if mode + 1 < self.t.len() {
-            t - (self.t0 + self.t[mode + 1])
-        } else {
-            1.0
-        };
+        g[0] = table_switch(&self.t, self.t0, mode, t);
     }
     fn next_mode(&self, mode: usize, _k: usize, t: f64, y: &[f64]) -> usize {
         (mode + 1)
             .max(self.initial_mode(t, y))
             .min(self.t.len() - 1)
+    }
+}
+
+/// The row interval [t_k, t_{k+1}) of a table's times `times` (s, from its start `t0`, s absolute) that
+/// holds `t` (s): k, and n - 1 at and after the table's end (the tables' mode at t; before the start, 0).
+fn table_row(times: &[f64], t0: f64, t: f64) -> usize {
+    let rel = t - t0;
+    times
+        .partition_point(|x| *x <= rel)
+        .saturating_sub(1)
+        .min(times.len() - 1)
+}
+
+/// The tables' switch function in row interval `mode` at `t` (s): t - (t0 + t_{mode+1}), crossing zero at
+/// the next row; 1 (no switch) after the last row.
+fn table_switch(times: &[f64], t0: f64, mode: usize, t: f64) -> f64 {
+    if mode + 1 < times.len() {
+        t - (t0 + times[mode + 1])
+    } else {
+        1.0
     }
 }

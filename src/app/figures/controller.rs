@@ -78,6 +78,11 @@ fn controller_sweep(
                 .log_x(true)
                 .log_y(true)
                 .legend(LegendPos::UpperLeft);
+            // headroom above the data for the legend: the log axis spans half again the data's decades
+            if ymax > 0.0 && ymin.is_finite() {
+                let (lo, hi) = (ymin * 0.5, ymax * 2.0);
+                f = f.y_range(lo, hi * (hi / lo).powf(0.5));
+            }
             f = f.series(
                 Series::new(sweep_label, pts)
                     .color(0, 90, 200)
