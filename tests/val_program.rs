@@ -129,11 +129,9 @@ fn val_program_modes_consistent_at_every_knot() {
     }
 }
 
-#[test]
-fn val_program_relay_switch_at_t_n_and_dense_output() {
-    // The relay switch happens at t_n exactly (to the event location, 1e-9 s), and the dense output
-    // agrees with an independent integration stopped at the query times (relative 1e-7: Hermite
-    // interpolation error on steps of rtol 1e-10).
+/// A relay (27) case that is not the paper's (12 kg / 8 kg, 0.3 kg/km, 900 km, t_n = 3000 s), to V = 0,
+/// with its program's rtol.
+fn relay_case(rtol: f64) -> (NominalModel, Relay27, NominalState, ProgramSpec) {
     let model = NominalModel::new(
         SystemParams::new(12.0, 8.0, 0.3e-3).unwrap(),
         Orbit::circular(Earth::default(), 900e3).unwrap(),
@@ -144,8 +142,17 @@ fn val_program_relay_switch_at_t_n_and_dense_output() {
         stop: StopCondition::RateZero,
         t0: s.l / s.l_dot,
         t_max: 20000.0,
-        rtol: 1e-10,
+        rtol,
     };
+    (model, relay, s, spec)
+}
+
+#[test]
+fn val_program_relay_switch_at_t_n_and_dense_output() {
+    // The relay switch happens at t_n exactly (to the event location, 1e-9 s), and the dense output
+    // agrees with an independent integration stopped at the query times (relative 1e-7: Hermite
+    // interpolation error on steps of rtol 1e-10).
+    let (model, relay, s, spec) = relay_case(1e-10);
     let p = NominalProgram::build(&model, &relay, &s, &spec).unwrap();
     assert_eq!(p.switches.len(), 1);
     assert!((p.switches[0].t - 3000.0).abs() < 1e-9);
@@ -312,18 +319,7 @@ fn val_program_cursor_lookups_are_bitwise_the_plain_lookups() {
     // random, each from a cursor left by the previous lookup and from a stale or out-of-range one.
     use proptest::prelude::*;
     use tether_deploy::control::program::ProgramCursor;
-    let model = NominalModel::new(
-        SystemParams::new(12.0, 8.0, 0.3e-3).unwrap(),
-        Orbit::circular(Earth::default(), 900e3).unwrap(),
-    );
-    let relay = Relay27::new(0.015, 0.3, 3000.0).unwrap();
-    let s = separation_state(3.0);
-    let spec = ProgramSpec {
-        stop: StopCondition::RateZero,
-        t0: s.l / s.l_dot,
-        t_max: 20000.0,
-        rtol: 1e-8,
-    };
+    let (model, relay, s, spec) = relay_case(1e-8);
     let p = NominalProgram::build(&model, &relay, &s, &spec).unwrap();
     assert_eq!(p.switches.len(), 1, "two segments");
     let bits = |q: &tether_deploy::control::program::ProgramPoint| {
