@@ -485,7 +485,6 @@ pub fn propagate(
     })
 }
 
-/// Angle of `v` above the plane normal to `r` (geocentric horizontal), rad; 0 for a zero vector.
 /// How a free flight's integration segment ended (shared with [`super::tether_flight`], whose state also
 /// starts with the tracked body's r and v): `Some(end)` to stop there, `None` at an apogee (go on from
 /// it: the perigee root fires at both apsides), an error after [`MAX_STALLS`] apogee restarts without

@@ -317,9 +317,7 @@ impl<'a> NominalProgram<'a> {
         let last = k.len().max(2) - 1;
         // the interval (i - 1, i) that the clamped count of knots at or before t gives
         let knot_holds = |i: usize| {
-            (1..=last).contains(&i)
-                && (i == 1 || k[i - 1].t <= t)
-                && (i == last || k.get(i).is_some_and(|kn| kn.t > t))
+            (1..=last).contains(&i) && (i == 1 || k[i - 1].t <= t) && (i == last || k[i].t > t)
         };
         if !knot_holds(cursor.knot) {
             cursor.knot = if knot_holds(cursor.knot + 1) {

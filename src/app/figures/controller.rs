@@ -79,8 +79,8 @@ fn controller_sweep(
                 .log_y(true)
                 .legend(LegendPos::UpperLeft);
             // headroom above the data for the legend: the log axis spans half again the data's decades
+            let (lo, hi) = (ymin * 0.5, ymax * 2.0);
             if ymax > 0.0 && ymin.is_finite() {
-                let (lo, hi) = (ymin * 0.5, ymax * 2.0);
                 f = f.y_range(lo, hi * (hi / lo).powf(0.5));
             }
             f = f.series(
@@ -105,7 +105,7 @@ fn controller_sweep(
                 f = f.series(
                     Series::new(
                         format!("predicted {what}, {name}: {} s", format_number(*tc, 4)),
-                        [(*tc, ymin * 0.5), (*tc, ymax * 2.0)],
+                        [(*tc, lo), (*tc, hi)],
                     )
                     .color(col.0, col.1, col.2)
                     .dash(Dash::Dotted)
