@@ -1,4 +1,4 @@
-//! The linearly implicit chain integrator (`chain::rosenbrock`: RODAS3 and ROS34PW2 with a
+//! The linearly implicit chain integrator (`chain::rosenbrock`: RODAS3, ROS34PW2 and RODAS4 with a
 //! block-tridiagonal stage solve): the tableaus' order conditions and stability, the observed order on a
 //! 3-D chain, the reduced stage solve against a dense solve of the Jacobian from the model's
 //! Jacobian-vector product, its rates against the model's, the energy ledger, and a deployment with
@@ -13,7 +13,7 @@ use tether_deploy::chain::blocktri::{BlockTridiagonal, SingularPivot};
 use tether_deploy::chain::forces::{Brake, ChainModel, Mechanism, Reference};
 use tether_deploy::chain::rosenbrock::{
     integrate_rosenbrock, integrate_rosenbrock_stats, rates_with_status, Axes, RosenbrockMethod,
-    RosenbrockSettings, StageMatrix, Tableau,
+    RosenbrockSettings, StageMatrix, Tableau, MAX_STAGES,
 };
 use tether_deploy::chain::simulate::ChainMethod;
 use tether_deploy::chain::{idx_l, tolerances, Chain, ChainParams};
@@ -119,9 +119,9 @@ fn fixed_step(method: RosenbrockMethod, axes: Axes, h: f64) -> RosenbrockSetting
     }
 }
 
-/// The Rosenbrock order conditions up to order 3 (Hairer & Wanner II, table IV.7.1) of the weights `w`
-/// of a tableau: their residuals.
-fn order_residuals(tab: &Tableau, w: &[f64; 4], order: usize) -> Vec<f64> {
+/// The Rosenbrock order conditions up to `order` (at most 4; Hairer & Wanner II, table IV.7.1) of the
+/// weights `w` of a tableau: their residuals.
+fn order_residuals(tab: &Tableau, w: &[f64; MAX_STAGES], order: usize) -> Vec<f64> {
     let s = tab.stages;
     let g = tab.gamma;
     let beta = |i: usize, j: usize| {
@@ -146,6 +146,25 @@ fn order_residuals(tab: &Tableau, w: &[f64; 4], order: usize) -> Vec<f64> {
             .sum();
         r.push(t4 - (1.0 / 6.0 - g + g * g));
     }
+    if order >= 4 {
+        // the four trees of order 4 (Hairer & Wanner, Solving ODEs II, Table IV.7.1)
+        r.push((0..s).map(|i| w[i] * alpha[i].powi(3)).sum::<f64>() - 0.25);
+        let mut t6 = 0.0;
+        let mut t7 = 0.0;
+        let mut t8 = 0.0;
+        for i in 0..s {
+            for j in 0..i {
+                t6 += w[i] * alpha[i] * tab.alpha[i][j] * betap[j];
+                t7 += w[i] * beta(i, j) * alpha[j] * alpha[j];
+                for (k, bk) in betap[..j].iter().enumerate() {
+                    t8 += w[i] * beta(i, j) * beta(j, k) * bk;
+                }
+            }
+        }
+        r.push(t6 - (1.0 / 8.0 - g / 3.0));
+        r.push(t7 - (1.0 / 12.0 - g / 3.0));
+        r.push(t8 - (1.0 / 24.0 - g / 2.0 + 1.5 * g * g - g * g * g));
+    }
     r
 }
 
@@ -156,7 +175,11 @@ fn val_rosenbrock_tableaus_order_conditions_and_stability() {
     // RODAS3's method and embedded method are stiffly accurate: R(z) ~ c / z at infinity, so
     // |R(1e8 i)| ~ 1e-8; ROS34PW2's embedded method keeps R^(inf) = 0.478 (Rang & Angermann).
     const STIFF_LIMIT_TOL: f64 = 1e-6;
-    for method in [RosenbrockMethod::Rodas3, RosenbrockMethod::Ros34Pw2] {
+    for method in [
+        RosenbrockMethod::Rodas3,
+        RosenbrockMethod::Ros34Pw2,
+        RosenbrockMethod::Rodas4,
+    ] {
         let tab = Tableau::of(method);
         for r in order_residuals(&tab, &tab.b, tab.order) {
             assert!(r.abs() < ORDER_CONDITION_TOL, "{method:?}: residual {r:e}");
@@ -171,7 +194,16 @@ fn val_rosenbrock_tableaus_order_conditions_and_stability() {
         let missing = order_residuals(&tab, &tab.b_hat, tab.order);
         assert!(
             missing.iter().any(|r| r.abs() > 1e-3),
-            "{method:?}: the embedded method satisfies the order-3 conditions: {missing:?}"
+            "{method:?}: the embedded method satisfies the order-{} conditions: {missing:?}",
+            tab.order
+        );
+        // nor is a method of order 3 of order 4 (the order-4 conditions can fail; those of order 5
+        // are not written out)
+        let beyond = order_residuals(&tab, &tab.b, tab.order + 1);
+        assert!(
+            tab.order >= 4 || beyond.iter().any(|r| r.abs() > 1e-3),
+            "{method:?}: satisfies the order-{} conditions: {beyond:?}",
+            tab.order + 1
         );
         // A-stable on the imaginary axis, and L-stable
         for k in 0..400 {
@@ -186,9 +218,31 @@ fn val_rosenbrock_tableaus_order_conditions_and_stability() {
         );
         let rh = tab.stability((0.0, 1e8), true);
         match method {
-            RosenbrockMethod::Rodas3 => assert!(rh.0.hypot(rh.1) < STIFF_LIMIT_TOL),
+            RosenbrockMethod::Rodas3 | RosenbrockMethod::Rodas4 => {
+                assert!(rh.0.hypot(rh.1) < STIFF_LIMIT_TOL)
+            }
             RosenbrockMethod::Ros34Pw2 => assert!((rh.0.hypot(rh.1) - 0.478).abs() < 1e-3),
         }
+    }
+    // RODAS4 is entered in the u-form of rodas.f; the published form derived from it must give back
+    // the stage times c_i and the weights d_i of f_t printed beside it (rodas.f, Hairer & Wanner), which
+    // the u-form does not contain: a check of every digit of a and c entered
+    let tab = Tableau::of(RosenbrockMethod::Rodas4);
+    let printed_c = [0.0, 0.386, 0.21, 0.63, 1.0, 1.0];
+    let printed_d = [0.25, -0.1043, 0.1035, -0.3620000000000023e-1, 0.0, 0.0];
+    for i in 0..6 {
+        assert!(
+            (tab.t[i] - printed_c[i]).abs() < ORDER_CONDITION_TOL * 1e2,
+            "RODAS4 stage time {i}: {} against {}",
+            tab.t[i],
+            printed_c[i]
+        );
+        assert!(
+            (tab.gamma_sum[i] - printed_d[i]).abs() < ORDER_CONDITION_TOL * 1e2,
+            "RODAS4 d_{i}: {} against {}",
+            tab.gamma_sum[i],
+            printed_d[i]
+        );
     }
     // negative control: one weight off by 1e-3 breaks the first condition by as much
     let mut tab = Tableau::of(RosenbrockMethod::Rodas3);
@@ -268,6 +322,81 @@ fn val_rosenbrock_third_order() {
             assert!(
                 (p1 - 3.0).abs() < ORDER_TOL && (p2 - 3.0).abs() < ORDER_TOL,
                 "{method:?} {axes:?}: orders {p1} {p2}"
+            );
+        }
+    }
+}
+
+#[test]
+fn val_rosenbrock_rodas4_above_third_order() {
+    // RODAS4 on the set-up of `val_rosenbrock_third_order`, against the same Tsit45 reference. Its
+    // errors are so small that from h = 0.02 s on they reach the reference's floor (a difference of
+    // ~7e-9 between rtol 1e-12 and 1e-13, about the round-off of the fixed-step runs themselves: runs at
+    // h/2^k differ by ~1e-8 from h = 0.01 s on), so the asymptotic order 4 cannot be shown here; what
+    // is measured (h = 0.16 .. 0.02 s, h omega = 3.2 .. 0.4 on the top axial mode): observed orders 3.23,
+    // 3.33, 3.60 (turning axes), rising toward 4 as h falls, where the order-3 methods give 2.9-3.1.
+    // Asserted: over the halvings 0.08 -> 0.04 -> 0.02 s, both axes, the observed orders lie above the
+    // band that `val_rosenbrock_third_order` accepts for order 3 (3 +- ORDER_TOL) and below 4 +
+    // ORDER_TOL, and the smallest error stays above the floor. The order conditions (to round-off, all
+    // eight of order 4) are in `val_rosenbrock_tableaus_order_conditions_and_stability`.
+    const ORDER_TOL: f64 = 0.2;
+    let params = ChainParams::new(MU, 7070.0, 0.0, 0.3).unwrap();
+    let (chain, y0) = spinning(
+        &[16.0, 0.2, 0.2, 0.2, 0.2, 10.0],
+        800.0,
+        300.0,
+        0.01,
+        7070.0,
+    );
+    let n = chain.n();
+    let l0 = y0[idx_l(n)];
+    let brake = Varying(
+        Affine {
+            f0: 10.0 * 0.01f64.powi(2) * l0,
+            l_ref: l0,
+            p_l: 0.243,
+            p_v: 7.824,
+        },
+        0.05,
+    );
+    let model = ChainModel {
+        params: &params,
+        chain: &chain,
+        mechanism: Mechanism::Release(&brake),
+        reference: reference(),
+    };
+    let span = (0.0, 200.0);
+    let exact = tsit45(&model, &y0, span, 1e-13);
+    let floor = max_diff(&exact, &tsit45(&model, &y0, span, 1e-12), n);
+    for axes in [Axes::Turning, Axes::Inertial] {
+        let errs: Vec<f64> = [0.08, 0.04, 0.02]
+            .iter()
+            .map(|&h| {
+                let mut hh = h;
+                let y = integrate_rosenbrock(
+                    &model,
+                    Events::none(),
+                    &y0,
+                    span,
+                    &fixed_step(RosenbrockMethod::Rodas4, axes, h),
+                    &mut hh,
+                    |_| Control::Continue,
+                )
+                .unwrap()
+                .y;
+                max_diff(&y, &exact, n)
+            })
+            .collect();
+        let p1 = (errs[0] / errs[1]).log2();
+        let p2 = (errs[1] / errs[2]).log2();
+        eprintln!(
+            "Rodas4 {axes:?}: errors {errs:?} (reference floor {floor:.1e}), observed orders {p1:.3} {p2:.3}"
+        );
+        assert!(errs[2] > floor, "the reference is not accurate enough");
+        for p in [p1, p2] {
+            assert!(
+                p > 3.0 + ORDER_TOL && p < 4.0 + ORDER_TOL,
+                "Rodas4 {axes:?}: orders {p1} {p2}"
             );
         }
     }

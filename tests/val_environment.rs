@@ -583,6 +583,7 @@ fn val_environment_refusals_name_the_key() {
     for (method, extra, key) in [
         ("rodas3", j2, "environment.J2"),
         ("ros34pw2", drag, "environment.atmosphere"),
+        ("rodas4", j2, "environment.J2"),
         ("verlet", drag, "environment.atmosphere"),
         (
             "tsit45",

@@ -502,7 +502,7 @@ fn execute(command: Command) -> Result<String, AnyError> {
 struct MethodArgs {
     /// Integration method for every run, replacing the scenario's: tsit45, esdirk34, tr_bdf2, bdf
     /// (sparse Jacobian), verlet (the fast fixed-structure method), rodas3 (linearly implicit, at its
-    /// own tolerance 3e-6) or ros34pw2 (at the scenario's rtol); validation/CHAIN.md.
+    /// own tolerance 3e-6), ros34pw2 or rodas4 (at the scenario's rtol); validation/CHAIN.md.
     #[arg(long)]
     method: Option<MethodName>,
     /// Fraction of the Verlet method's stability limit, in (0, 1) (with --method verlet; default 0.5).

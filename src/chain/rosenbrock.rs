@@ -35,8 +35,15 @@
 //! - [`RosenbrockMethod::Ros34Pw2`]: ROS34PW2 of Rang & Angermann (BIT Numer. Math. 45, 2005, 761-787):
 //!   4 stages, order 3 (also as a W-method), stiffly accurate and L-stable, but its embedded method has
 //!   R^(inf) = 0.48, so its estimate keeps seeing unresolved axial waves; kept for comparison.
+//! - [`RosenbrockMethod::Rodas4`]: RODAS4 of Hairer & Wanner (Solving ODEs II, 2nd ed., 1996, sec. VI.4,
+//!   the code rodas.f): 6 stages, order 4, embedded order 3, both stiffly accurate, gamma = 1/4; entered
+//!   in the u-form as rodas.f prints it ([`Tableau::from_u_form`]). Measured on the paper cases against
+//!   RODAS3 (`validation/CHAIN.md`, "Fourth pass"): at the same tolerance 35-47 % fewer steps at 3 km,
+//!   none fewer at 1 km (there the steps follow the short first link's snaps), at 1.9 times the cost
+//!   per step; kept as a choice for tight tolerances, not the fast default.
 //!
-//! The order conditions of both tableaus up to order 3 are checked in `tests/val_chain_rosenbrock.rs`.
+//! The order conditions of the three tableaus (up to order 3, and all eight of order 4 for RODAS4) are
+//! checked in `tests/val_chain_rosenbrock.rs`.
 //!
 //! # Axes
 //! [`Axes::Turning`] (the default of the simulation) integrates in axes turning with the reference
@@ -105,7 +112,7 @@ use crate::solver::{Control, Events, Outcome, SolverError, StepView, StopReason,
 use nalgebra::{Matrix3, Vector3};
 
 /// Largest number of stages of the tableaus here.
-pub const MAX_STAGES: usize = 4;
+pub const MAX_STAGES: usize = 6;
 
 /// The Rosenbrock methods available ([`Tableau::of`] gives the coefficients; sources in the module
 /// documentation).
@@ -116,6 +123,8 @@ pub enum RosenbrockMethod {
     /// ROS34PW2 (Rang & Angermann 2005): 4 stages, order 3, stiffly accurate, L-stable, embedded order
     /// 2 with R^(inf) = 0.48.
     Ros34Pw2,
+    /// RODAS4 (Hairer & Wanner 1996): 6 stages, order 4, embedded order 3, both stiffly accurate.
+    Rodas4,
 }
 
 /// The axes in which [`integrate_rosenbrock`] integrates (its inputs and results are always in the
@@ -239,35 +248,110 @@ impl Tableau {
         }
     }
 
+    /// Derive the published form from the u-form as Hairer & Wanner print it (rodas.f): `a`, `c` (below
+    /// the diagonal), `m`, the error weights `e` and gamma; the published (alpha, gamma_ij, b, b^) follow
+    /// from Gamma^{-1} = diag(1/gamma) - C, alpha = A Gamma, b = m Gamma, b^ = (m - e) Gamma, and with them
+    /// every derived coefficient of [`Tableau::new`] (the stage times and the weights of f_t come out
+    /// of the published form, so that a test can hold them against the printed c_i and d_i).
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_u_form(
+        stages: usize,
+        gamma: f64,
+        a: [[f64; MAX_STAGES]; MAX_STAGES],
+        c: [[f64; MAX_STAGES]; MAX_STAGES],
+        m: [f64; MAX_STAGES],
+        e: [f64; MAX_STAGES],
+        order: usize,
+        embedded_order: usize,
+    ) -> Self {
+        let s = stages;
+        // Gamma^{-1} (lower triangular) and Gamma by forward substitution
+        let mut gi = [[0.0; MAX_STAGES]; MAX_STAGES];
+        for i in 0..s {
+            for j in 0..i {
+                gi[i][j] = -c[i][j];
+            }
+            gi[i][i] = 1.0 / gamma;
+        }
+        let mut g = [[0.0; MAX_STAGES]; MAX_STAGES];
+        #[allow(clippy::needless_range_loop)] // forward substitution, column by column
+        for col in 0..s {
+            for i in col..s {
+                let mut acc = if i == col { 1.0 } else { 0.0 };
+                for k in col..i {
+                    acc -= gi[i][k] * g[k][col];
+                }
+                g[i][col] = acc / gi[i][i];
+            }
+        }
+        let mut alpha = [[0.0; MAX_STAGES]; MAX_STAGES];
+        let mut gamma_ij = [[0.0; MAX_STAGES]; MAX_STAGES];
+        for i in 0..s {
+            for j in 0..i {
+                alpha[i][j] = (j..i).map(|k| a[i][k] * g[k][j]).sum();
+                gamma_ij[i][j] = g[i][j];
+            }
+        }
+        let mut b = [0.0; MAX_STAGES];
+        let mut b_hat = [0.0; MAX_STAGES];
+        for j in 0..s {
+            b[j] = (j..s).map(|i| m[i] * g[i][j]).sum();
+            b_hat[j] = (j..s).map(|i| (m[i] - e[i]) * g[i][j]).sum();
+        }
+        Self::new(
+            stages,
+            gamma,
+            alpha,
+            gamma_ij,
+            b,
+            b_hat,
+            order,
+            embedded_order,
+        )
+    }
+
     /// The tableau of `method`, coefficients as published (sources in the module documentation; those
     /// of ROS34PW2 with the 20 digits of the paper, which f64 rounds).
     #[allow(clippy::excessive_precision)]
     pub fn of(method: RosenbrockMethod) -> Self {
+        // the 4-stage tableaus padded to MAX_STAGES with zeros
+        fn m4(x: [[f64; 4]; 4]) -> [[f64; MAX_STAGES]; MAX_STAGES] {
+            let mut out = [[0.0; MAX_STAGES]; MAX_STAGES];
+            for (o, r) in out.iter_mut().zip(x) {
+                o[..4].copy_from_slice(&r);
+            }
+            out
+        }
+        fn v4(x: [f64; 4]) -> [f64; MAX_STAGES] {
+            let mut out = [0.0; MAX_STAGES];
+            out[..4].copy_from_slice(&x);
+            out
+        }
         match method {
             RosenbrockMethod::Rodas3 => Self::new(
                 4,
                 0.5,
-                [
+                m4([
                     [0.0; 4],
                     [0.0; 4],
                     [1.0, 0.0, 0.0, 0.0],
                     [0.75, -0.25, 0.5, 0.0],
-                ],
-                [
+                ]),
+                m4([
                     [0.0; 4],
                     [1.0, 0.0, 0.0, 0.0],
                     [-0.25, -0.25, 0.0, 0.0],
                     [1.0 / 12.0, 1.0 / 12.0, -2.0 / 3.0, 0.0],
-                ],
-                [5.0 / 6.0, -1.0 / 6.0, -1.0 / 6.0, 0.5],
-                [0.75, -0.25, 0.5, 0.0],
+                ]),
+                v4([5.0 / 6.0, -1.0 / 6.0, -1.0 / 6.0, 0.5]),
+                v4([0.75, -0.25, 0.5, 0.0]),
                 3,
                 2,
             ),
             RosenbrockMethod::Ros34Pw2 => Self::new(
                 4,
                 0.435_866_521_508_458_999_4,
-                [
+                m4([
                     [0.0; 4],
                     [0.871_733_043_016_918_007_77, 0.0, 0.0, 0.0],
                     [
@@ -277,8 +361,8 @@ impl Tableau {
                         0.0,
                     ],
                     [0.0, 0.0, 1.0, 0.0],
-                ],
-                [
+                ]),
+                m4([
                     [0.0; 4],
                     [-0.871_733_043_016_918_007_77, 0.0, 0.0, 0.0],
                     [
@@ -293,22 +377,71 @@ impl Tableau {
                         0.545_260_255_335_102_149_25,
                         0.0,
                     ],
-                ],
-                [
+                ]),
+                v4([
                     0.242_123_807_060_953_465_92,
                     -1.223_250_583_904_514_729_7,
                     1.545_260_255_335_102_029_3,
                     0.435_866_521_508_458_999_4,
-                ],
-                [
+                ]),
+                v4([
                     0.378_109_031_458_193_690_83,
                     -0.096_042_292_212_423_178_565,
                     0.5,
                     0.217_933_260_754_229_499_7,
-                ],
+                ]),
                 3,
                 2,
             ),
+            RosenbrockMethod::Rodas4 => {
+                // u-form as printed in rodas.f (Hairer & Wanner), METH = 1: the fifth stage's
+                // argument is the embedded solution, the sixth's the solution less its last increment
+                let mut a = [[0.0; MAX_STAGES]; MAX_STAGES];
+                let mut c = [[0.0; MAX_STAGES]; MAX_STAGES];
+                a[1][0] = 1.544;
+                a[2][..2].copy_from_slice(&[0.946_678_528_081_582_6, 0.255_701_169_898_328_4]);
+                a[3][..3].copy_from_slice(&[
+                    3.314_825_187_068_521,
+                    2.896_124_015_972_201,
+                    0.998_641_913_997_781_7,
+                ]);
+                a[4][..4].copy_from_slice(&[
+                    1.221_224_509_226_641,
+                    6.019_134_481_288_629,
+                    12.537_083_329_320_87,
+                    -0.687_886_036_105_895,
+                ]);
+                let a5 = a[4];
+                a[5][..4].copy_from_slice(&a5[..4]);
+                a[5][4] = 1.0;
+                c[1][0] = -5.668_8;
+                c[2][..2].copy_from_slice(&[-2.430_093_356_833_875, -0.206_359_915_709_191_5]);
+                c[3][..3].copy_from_slice(&[
+                    -0.107_352_905_815_137_5,
+                    -9.594_562_251_023_355,
+                    -20.470_286_148_096_16,
+                ]);
+                c[4][..4].copy_from_slice(&[
+                    7.496_443_313_967_647,
+                    -10.246_804_314_643_52,
+                    -33.999_903_528_199_05,
+                    11.708_908_932_061_6,
+                ]);
+                c[5][..5].copy_from_slice(&[
+                    8.083_246_795_921_522,
+                    -7.981_132_988_064_893,
+                    -31.521_594_328_743_71,
+                    16.319_305_431_231_36,
+                    -6.058_818_238_834_054,
+                ]);
+                let mut m = [0.0; MAX_STAGES];
+                m[..4].copy_from_slice(&a5[..4]);
+                m[4] = 1.0;
+                m[5] = 1.0;
+                let mut e = [0.0; MAX_STAGES];
+                e[5] = 1.0;
+                Self::from_u_form(6, 0.25, a, c, m, e, 4, 3)
+            }
         }
     }
 
@@ -1250,19 +1383,19 @@ where
         let mut sum = 0.0;
         let mut finite = true;
         {
-            let (u0, rest) = u.split_at(len);
-            let (u1, rest) = rest.split_at(len);
-            let (u2, u3) = rest.split_at(len);
-            let e = tab.e;
-            for (((((a0, a1), a2), a3), (yk, y1k)), ak) in u0
+            // err_k = sum_i e_i u_ik, summed from the first stage on (RODAS3's four terms in the order
+            // of the former unrolled loop, so its result is bitwise unchanged)
+            let e = &tab.e[..s];
+            for (k, ((yk, y1k), ak)) in y[..len]
                 .iter()
-                .zip(&u1[..len])
-                .zip(&u2[..len])
-                .zip(&u3[..len])
-                .zip(y[..len].iter().zip(&y1[..len]))
+                .zip(&y1[..len])
                 .zip(&atol[..len])
+                .enumerate()
             {
-                let ek = e[0] * a0 + e[1] * a1 + e[2] * a2 + e[3] * a3;
+                let mut ek = e[0] * u[k];
+                for (i, ei) in e.iter().enumerate().skip(1) {
+                    ek += ei * u[i * len + k];
+                }
                 let w = ak + rtol * yk.abs().max(y1k.abs());
                 let q = ek / w;
                 sum += q * q;

@@ -194,6 +194,7 @@ impl ChainMethod {
                 let m = match method {
                     RosenbrockMethod::Rodas3 => "RODAS3",
                     RosenbrockMethod::Ros34Pw2 => "ROS34PW2",
+                    RosenbrockMethod::Rodas4 => "RODAS4",
                 };
                 match rtol {
                     Some(r) => format!("{m} (rtol {r:e})"),

@@ -82,6 +82,10 @@ pub fn chain_method(
             method: RosenbrockMethod::Ros34Pw2,
             rtol: None,
         },
+        MethodName::Rodas4 => ChainMethod::Rosenbrock {
+            method: RosenbrockMethod::Rodas4,
+            rtol: None,
+        },
     }
 }
 
@@ -194,8 +198,8 @@ impl Scenario {
             return Err(ve(ParamError::new(
                 "chain.damping_N_s",
                 params.damping,
-                "must be 0 with method = \"rodas3\" or \"ros34pw2\" (damped links: use esdirk34, \
-                 tr_bdf2, bdf or tsit45)",
+                "must be 0 with method = \"rodas3\", \"ros34pw2\" or \"rodas4\" (damped links: use \
+                 esdirk34, tr_bdf2, bdf or tsit45)",
             )));
         }
         check_environment_method(&method, &env).map_err(&ve)?;
@@ -333,8 +337,8 @@ fn check_environment_method(
         ParamError::new(
             "environment.atmosphere",
             1.0,
-            "must be \"none\" with method = \"verlet\", \"rodas3\" or \"ros34pw2\" (drag depends on \
-             the velocities: use tsit45, esdirk34, tr_bdf2 or bdf)",
+            "must be \"none\" with method = \"verlet\", \"rodas3\", \"ros34pw2\" or \"rodas4\" (drag \
+             depends on the velocities: use tsit45, esdirk34, tr_bdf2 or bdf)",
         )
     };
     match method {
@@ -342,7 +346,7 @@ fn check_environment_method(
         ChainMethod::Rosenbrock { .. } if env.has_j2() => Err(ParamError::new(
             "environment.J2",
             env.j2,
-            "must be 0 with method = \"rodas3\" or \"ros34pw2\" (their exact Jacobian is the \
+            "must be 0 with method = \"rodas3\", \"ros34pw2\" or \"rodas4\" (their exact Jacobian is the \
              central field's: use tsit45, esdirk34, tr_bdf2, bdf or verlet)",
         )),
         ChainMethod::Rosenbrock { .. } if env.has_drag() => Err(drag_key()),

@@ -470,6 +470,9 @@ pub enum MethodName {
     /// ROS34PW2, linearly implicit (Rosenbrock), at the scenario's `rtol` (`chain::rosenbrock`;
     /// undamped links only).
     Ros34pw2,
+    /// RODAS4, linearly implicit (Rosenbrock, order 4), at the scenario's `rtol` (`chain::rosenbrock`;
+    /// undamped links only).
+    Rodas4,
 }
 
 /// Linear algebra of the implicit methods (`[chain] linear_algebra`).
@@ -515,6 +518,7 @@ impl MethodName {
             MethodName::Verlet => "verlet",
             MethodName::Rodas3 => "rodas3",
             MethodName::Ros34pw2 => "ros34pw2",
+            MethodName::Rodas4 => "rodas4",
         }
     }
 }
@@ -522,7 +526,7 @@ impl MethodName {
 impl std::str::FromStr for MethodName {
     type Err = String;
     /// Parse a name as the scenario file spells it ("tsit45", "esdirk34", "tr_bdf2", "bdf", "verlet",
-    /// "rodas3", "ros34pw2"); the
+    /// "rodas3", "ros34pw2", "rodas4"); the
     /// error lists the accepted names.
     fn from_str(s: &str) -> Result<Self, String> {
         use serde::de::IntoDeserializer;
