@@ -16,8 +16,9 @@ if ! command -v chromium >/dev/null && ! command -v chromium-browser >/dev/null;
     echo "docs/ci.sh: chromium installed after $((SECONDS - t0)) s" >&2
 fi
 docs/build.sh
-# the book's commands run the examples' and the command line's binaries (tests/book.rs maps them)
-cargo build --release --examples --bin tether-deploy
+# the book's commands run the examples' and the command line's binaries (tests/book.rs maps them);
+# --workspace as in .ci/run, whose `cargo test --release --workspace` has built the dependencies
+cargo build --release --workspace --examples --bin tether-deploy
 TETHER_BOOK_REQUIRED=1 TETHER_BOOK_TOOLS="$(dirname "$bin")" \
-    cargo test --release --test book --test book_examples
+    cargo test --release --workspace --test book --test book_examples
 echo "docs/ci.sh: the book's step took $((SECONDS - t0)) s" >&2

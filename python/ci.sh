@@ -64,15 +64,19 @@ make_venv() { # make_venv DIR: a fresh virtual environment (python3-venv install
 }
 
 build_cli() {
-    # .ci/run has just run `cargo test --release`, which builds target/release/tether-deploy from the same
-    # sources (with the dev-dependencies' features unified in, which is why a plain `cargo build` would
-    # recompile every shared dependency: ~2 min here); it says so with TETHER_CLI_PREBUILT=1
+    # .ci/run has just run `cargo test --release --workspace`, which builds target/release/tether-deploy
+    # from the same sources (with the dev-dependencies' features unified in, which is why a plain `cargo
+    # build` would recompile every shared dependency: ~2 min here); it says so with TETHER_CLI_PREBUILT=1,
+    # and the wheel then turns on the same dev-dependencies (python/Cargo.toml's root-test-features) to
+    # reuse those builds. Otherwise --workspace resolves the features the wheel will (without them).
     if [[ "${TETHER_CLI_PREBUILT:-0}" == 1 && -x target/release/tether-deploy ]]; then
-        echo "python/ci.sh: using the CLI that cargo test --release built: target/release/tether-deploy"
+        echo "python/ci.sh: using the CLI that cargo test --release --workspace built: target/release/tether-deploy"
+        WHEEL_FEATURES=(--features root-test-features)
         return 0
     fi
-    cargo build --release --locked --bin tether-deploy
+    cargo build --release --locked --workspace --bin tether-deploy
 }
+WHEEL_FEATURES=()
 
 build_wheel() {
     make_venv "$WORK/build"
@@ -81,7 +85,7 @@ build_wheel() {
     # the cached build of pyo3 in target/, stays the same from run to run
     local base
     base=$("$PY" -c 'import sys; print(getattr(sys, "_base_executable", sys.executable))')
-    "$WORK/build/bin/maturin" build --release --locked -m python/Cargo.toml \
+    "$WORK/build/bin/maturin" build --release --locked -m python/Cargo.toml "${WHEEL_FEATURES[@]}" \
         --interpreter "$base" --out "$WORK/dist"
     mkdir -p target/wheels
     cp "$WORK"/dist/*.whl target/wheels/
