@@ -251,18 +251,9 @@ fn val_rosenbrock_tableaus_order_conditions_and_stability() {
     assert!((r[0] - 1e-3).abs() < 1e-12);
 }
 
-#[test]
-fn val_rosenbrock_third_order() {
-    // A spinning (taut, smooth) releasing 6-point chain in 3-D under a brake that varies in time (f_t
-    // matters), 200 s, no events, at fixed steps h, h/2, h/4 with h omega <= 0.2 for its top axial mode
-    // (~20 rad/s) and h p_V / m_i <= 0.5 for the reel at the largest, so that the steps resolve every
-    // mode and the classical order 3 shows: h = 0.01 s for RODAS3 (from 0.02 s it is still
-    // pre-asymptotic: 2.81), 0.02 s for ROS34PW2 (whose errors are ten times smaller, and would reach
-    // the reference's floor at 0.0025 s). Reference: Tsit45 at rtol 1e-13; its difference from the run
-    // at rtol 1e-12 (which bounds the error of the more accurate run) must be below the smallest error
-    // measured. The observed orders over both halvings, for both methods and both axes, must be within
-    // ORDER_TOL of 3.
-    const ORDER_TOL: f64 = 0.2;
+/// The set-up of the order tests: a spinning (taut, smooth) releasing 6-point chain in 3-D (its
+/// parameters, chain and state) and a brake that varies in time, so that f_t matters.
+fn order_case() -> (ChainParams, Chain, Vec<f64>, Varying) {
     let params = ChainParams::new(MU, 7070.0, 0.0, 0.3).unwrap();
     let (chain, y0) = spinning(
         &[16.0, 0.2, 0.2, 0.2, 0.2, 10.0],
@@ -271,8 +262,7 @@ fn val_rosenbrock_third_order() {
         0.01,
         7070.0,
     );
-    let n = chain.n();
-    let l0 = y0[idx_l(n)];
+    let l0 = y0[idx_l(chain.n())];
     let brake = Varying(
         Affine {
             f0: 10.0 * 0.01f64.powi(2) * l0,
@@ -282,6 +272,54 @@ fn val_rosenbrock_third_order() {
         },
         0.05,
     );
+    (params, chain, y0, brake)
+}
+
+/// The final state of `method` at the fixed step h over `span`.
+fn fixed_run(
+    model: &ChainModel,
+    y0: &[f64],
+    span: (f64, f64),
+    method: RosenbrockMethod,
+    axes: Axes,
+    h: f64,
+) -> Vec<f64> {
+    let mut hh = h;
+    integrate_rosenbrock(
+        model,
+        Events::none(),
+        y0,
+        span,
+        &fixed_step(method, axes, h),
+        &mut hh,
+        |_| Control::Continue,
+    )
+    .unwrap()
+    .y
+}
+
+#[test]
+fn val_rosenbrock_observed_orders() {
+    // A spinning (taut, smooth) releasing 6-point chain in 3-D under a brake that varies in time (f_t
+    // matters), 200 s, no events, at fixed steps h, h/2, h/4 with h omega <= 0.2 for its top axial mode
+    // (~20 rad/s) and h p_V / m_i <= 0.5 for the reel at the largest, so that the steps resolve every
+    // mode and the classical order 3 shows: h = 0.01 s for RODAS3 (from 0.02 s it is still
+    // pre-asymptotic: 2.81), 0.02 s for ROS34PW2 (whose errors are ten times smaller, and would reach
+    // the reference's floor at 0.0025 s). Reference: Tsit45 at rtol 1e-13; its difference from the run
+    // at rtol 1e-12 (which bounds the error of the more accurate run) must be below the smallest error
+    // measured. The observed orders over both halvings, for both methods and both axes, must be within
+    // ORDER_TOL of 3.
+    //
+    // RODAS4 (order 4): its errors reach the reference's floor from h = 0.01 s on (the floor is about
+    // the round-off of the fixed-step runs themselves: runs at h/2^k differ by ~1e-8 from h = 0.01 s
+    // on), so its asymptotic order cannot be shown here. Measured from h = 0.16 to 0.02 s (h omega = 3.2
+    // .. 0.4): observed orders 3.23, 3.33, 3.60 (turning axes), rising toward 4 as h falls. Asserted,
+    // from h = 0.08 s, both axes: the observed orders lie above the band accepted for order 3 (3 +-
+    // ORDER_TOL) and below 4 + ORDER_TOL. Its order conditions (all eight of order 4, to round-off) are
+    // in `val_rosenbrock_tableaus_order_conditions_and_stability`.
+    const ORDER_TOL: f64 = 0.2;
+    let (params, chain, y0, brake) = order_case();
+    let n = chain.n();
     let model = ChainModel {
         params: &params,
         chain: &chain,
@@ -294,24 +332,17 @@ fn val_rosenbrock_third_order() {
     for (method, h) in [
         (RosenbrockMethod::Rodas3, 0.01),
         (RosenbrockMethod::Ros34Pw2, 0.02),
+        (RosenbrockMethod::Rodas4, 0.08),
     ] {
+        // the accepted band of observed orders
+        let (lo, hi) = match Tableau::of(method).order {
+            3 => (3.0 - ORDER_TOL, 3.0 + ORDER_TOL),
+            _ => (3.0 + ORDER_TOL, 4.0 + ORDER_TOL),
+        };
         for axes in [Axes::Turning, Axes::Inertial] {
             let errs: Vec<f64> = [h, h / 2.0, h / 4.0]
                 .iter()
-                .map(|&h| {
-                    let mut hh = h;
-                    let out = integrate_rosenbrock(
-                        &model,
-                        Events::none(),
-                        &y0,
-                        span,
-                        &fixed_step(method, axes, h),
-                        &mut hh,
-                        |_| Control::Continue,
-                    )
-                    .unwrap();
-                    max_diff(&out.y, &exact, n)
-                })
+                .map(|&h| max_diff(&fixed_run(&model, &y0, span, method, axes, h), &exact, n))
                 .collect();
             let p1 = (errs[0] / errs[1]).log2();
             let p2 = (errs[1] / errs[2]).log2();
@@ -320,83 +351,8 @@ fn val_rosenbrock_third_order() {
             );
             assert!(errs[2] > floor, "the reference is not accurate enough");
             assert!(
-                (p1 - 3.0).abs() < ORDER_TOL && (p2 - 3.0).abs() < ORDER_TOL,
-                "{method:?} {axes:?}: orders {p1} {p2}"
-            );
-        }
-    }
-}
-
-#[test]
-fn val_rosenbrock_rodas4_above_third_order() {
-    // RODAS4 on the set-up of `val_rosenbrock_third_order`, against the same Tsit45 reference. Its
-    // errors are so small that from h = 0.02 s on they reach the reference's floor (a difference of
-    // ~7e-9 between rtol 1e-12 and 1e-13, about the round-off of the fixed-step runs themselves: runs at
-    // h/2^k differ by ~1e-8 from h = 0.01 s on), so the asymptotic order 4 cannot be shown here; what
-    // is measured (h = 0.16 .. 0.02 s, h omega = 3.2 .. 0.4 on the top axial mode): observed orders 3.23,
-    // 3.33, 3.60 (turning axes), rising toward 4 as h falls, where the order-3 methods give 2.9-3.1.
-    // Asserted: over the halvings 0.08 -> 0.04 -> 0.02 s, both axes, the observed orders lie above the
-    // band that `val_rosenbrock_third_order` accepts for order 3 (3 +- ORDER_TOL) and below 4 +
-    // ORDER_TOL, and the smallest error stays above the floor. The order conditions (to round-off, all
-    // eight of order 4) are in `val_rosenbrock_tableaus_order_conditions_and_stability`.
-    const ORDER_TOL: f64 = 0.2;
-    let params = ChainParams::new(MU, 7070.0, 0.0, 0.3).unwrap();
-    let (chain, y0) = spinning(
-        &[16.0, 0.2, 0.2, 0.2, 0.2, 10.0],
-        800.0,
-        300.0,
-        0.01,
-        7070.0,
-    );
-    let n = chain.n();
-    let l0 = y0[idx_l(n)];
-    let brake = Varying(
-        Affine {
-            f0: 10.0 * 0.01f64.powi(2) * l0,
-            l_ref: l0,
-            p_l: 0.243,
-            p_v: 7.824,
-        },
-        0.05,
-    );
-    let model = ChainModel {
-        params: &params,
-        chain: &chain,
-        mechanism: Mechanism::Release(&brake),
-        reference: reference(),
-    };
-    let span = (0.0, 200.0);
-    let exact = tsit45(&model, &y0, span, 1e-13);
-    let floor = max_diff(&exact, &tsit45(&model, &y0, span, 1e-12), n);
-    for axes in [Axes::Turning, Axes::Inertial] {
-        let errs: Vec<f64> = [0.08, 0.04, 0.02]
-            .iter()
-            .map(|&h| {
-                let mut hh = h;
-                let y = integrate_rosenbrock(
-                    &model,
-                    Events::none(),
-                    &y0,
-                    span,
-                    &fixed_step(RosenbrockMethod::Rodas4, axes, h),
-                    &mut hh,
-                    |_| Control::Continue,
-                )
-                .unwrap()
-                .y;
-                max_diff(&y, &exact, n)
-            })
-            .collect();
-        let p1 = (errs[0] / errs[1]).log2();
-        let p2 = (errs[1] / errs[2]).log2();
-        eprintln!(
-            "Rodas4 {axes:?}: errors {errs:?} (reference floor {floor:.1e}), observed orders {p1:.3} {p2:.3}"
-        );
-        assert!(errs[2] > floor, "the reference is not accurate enough");
-        for p in [p1, p2] {
-            assert!(
-                p > 3.0 + ORDER_TOL && p < 4.0 + ORDER_TOL,
-                "Rodas4 {axes:?}: orders {p1} {p2}"
+                [p1, p2].iter().all(|p| *p > lo && *p < hi),
+                "{method:?} {axes:?}: orders {p1} {p2} outside ({lo}, {hi})"
             );
         }
     }

@@ -175,6 +175,23 @@ pub struct Tableau {
     pub same_point: [bool; MAX_STAGES],
 }
 
+/// The inverse of the lower triangular s x s matrix `l` (the leading block of the array), by forward
+/// substitution column by column.
+fn lower_inverse(l: &[[f64; MAX_STAGES]; MAX_STAGES], s: usize) -> [[f64; MAX_STAGES]; MAX_STAGES] {
+    let mut inv = [[0.0; MAX_STAGES]; MAX_STAGES];
+    #[allow(clippy::needless_range_loop)] // forward substitution, column by column
+    for col in 0..s {
+        for i in col..s {
+            let mut acc = if i == col { 1.0 } else { 0.0 };
+            for k in col..i {
+                acc -= l[i][k] * inv[k][col];
+            }
+            inv[i][col] = acc / l[i][i];
+        }
+    }
+    inv
+}
+
 impl Tableau {
     /// Derive the u-form from the published coefficients.
     #[allow(clippy::too_many_arguments)]
@@ -189,23 +206,13 @@ impl Tableau {
         embedded_order: usize,
     ) -> Self {
         let s = stages;
-        // Gamma (lower triangular, diagonal gamma) and its inverse by forward substitution
+        // Gamma (lower triangular, diagonal gamma) and its inverse
         let mut g = [[0.0; MAX_STAGES]; MAX_STAGES];
         for i in 0..s {
             g[i][..i].copy_from_slice(&gamma_ij[i][..i]);
             g[i][i] = gamma;
         }
-        let mut gi = [[0.0; MAX_STAGES]; MAX_STAGES];
-        #[allow(clippy::needless_range_loop)] // forward substitution, column by column
-        for col in 0..s {
-            for i in col..s {
-                let mut acc = if i == col { 1.0 } else { 0.0 };
-                for k in col..i {
-                    acc -= g[i][k] * gi[k][col];
-                }
-                gi[i][col] = acc / g[i][i];
-            }
-        }
+        let gi = lower_inverse(&g, s);
         let mut a = [[0.0; MAX_STAGES]; MAX_STAGES];
         let mut c = [[0.0; MAX_STAGES]; MAX_STAGES];
         let mut t = [0.0; MAX_STAGES];
@@ -265,7 +272,7 @@ impl Tableau {
         embedded_order: usize,
     ) -> Self {
         let s = stages;
-        // Gamma^{-1} (lower triangular) and Gamma by forward substitution
+        // Gamma^{-1} (lower triangular) and Gamma
         let mut gi = [[0.0; MAX_STAGES]; MAX_STAGES];
         for i in 0..s {
             for j in 0..i {
@@ -273,17 +280,7 @@ impl Tableau {
             }
             gi[i][i] = 1.0 / gamma;
         }
-        let mut g = [[0.0; MAX_STAGES]; MAX_STAGES];
-        #[allow(clippy::needless_range_loop)] // forward substitution, column by column
-        for col in 0..s {
-            for i in col..s {
-                let mut acc = if i == col { 1.0 } else { 0.0 };
-                for k in col..i {
-                    acc -= gi[i][k] * g[k][col];
-                }
-                g[i][col] = acc / gi[i][i];
-            }
-        }
+        let g = lower_inverse(&gi, s);
         let mut alpha = [[0.0; MAX_STAGES]; MAX_STAGES];
         let mut gamma_ij = [[0.0; MAX_STAGES]; MAX_STAGES];
         for i in 0..s {
