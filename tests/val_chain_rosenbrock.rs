@@ -782,10 +782,12 @@ dt_out_s = 20.0
 #[test]
 fn val_rosenbrock_deployment_agrees_with_tsit45() {
     // The whole simulation (insertions, mechanism switches, link events, the program's breakpoints) of
-    // the non-paper case with RODAS3 at its default tolerance against Tsit45 at rtol 1e-10: the
-    // measures within the accuracy bar of issue 14 (1 % or 1 cm / 0.01 deg, whichever is larger), and
-    // every insertion located within INSERTION_TOL of Tsit45's (the insertion time moves with the
-    // state's error: a length error of 1 mm at a release rate of ~0.5 m/s is 2 ms; measured 1e-3 s).
+    // the non-paper case with RODAS3 at its default tolerance, and RODAS4 at that tolerance (the one at
+    // which it meets the bar on the paper cases, validation/CHAIN.md "Fourth pass"), against Tsit45 at
+    // rtol 1e-10: the measures within the accuracy bar of issue 14 (1 % or 1 cm / 0.01 deg, whichever is
+    // larger), and every insertion located within INSERTION_TOL of Tsit45's (the insertion time moves
+    // with the state's error: a length error of 1 mm at a release rate of ~0.5 m/s is 2 ms; measured
+    // 1e-3 s).
     const BAR_REL: f64 = 0.01;
     const BAR_M: f64 = 0.01;
     const BAR_DEG: f64 = 0.01;
@@ -796,68 +798,77 @@ fn val_rosenbrock_deployment_agrees_with_tsit45() {
         .unwrap()
         .case;
     let reference = run_case(&cs, &Variant::Method(ChainMethod::Explicit, 1e-10), false).unwrap();
-    let rodas3 = method_named("rodas3");
-    let ours = run_case(&cs, &Variant::Method(rodas3, cs.spec.rtol), false).unwrap();
-    for (name, a, b, floor) in [
-        (
-            "final length error",
-            ours.errors.final_length_error_m,
-            reference.errors.final_length_error_m,
-            BAR_M,
-        ),
-        (
-            "max length error",
-            ours.errors.max_length_error_m,
-            reference.errors.max_length_error_m,
-            BAR_M,
-        ),
-        (
-            "end-body offset",
-            ours.errors.end_body_offset_m,
-            reference.errors.end_body_offset_m,
-            BAR_M,
-        ),
-        (
-            "final swing in plane (deg)",
-            ours.swing.in_plane_rad.to_degrees(),
-            reference.swing.in_plane_rad.to_degrees(),
-            BAR_DEG,
-        ),
-        (
-            "final swing out of plane (deg)",
-            ours.swing.out_of_plane_rad.to_degrees(),
-            reference.swing.out_of_plane_rad.to_degrees(),
-            BAR_DEG,
-        ),
-    ] {
-        eprintln!("{name}: RODAS3 {a:.6e}, Tsit45 {b:.6e}");
-        assert!(
-            (a - b).abs() <= (BAR_REL * b.abs()).max(floor),
-            "{name}: {a} vs {b}"
-        );
-    }
-    assert_eq!(ours.n_points, reference.n_points);
-    // the insertions, located as events: the same count, at the same times
-    let (spec, sep) = Variant::Method(rodas3, cs.spec.rtol).apply(&cs).unwrap();
-    let (_, run_r) = cs.run_with(&spec, &sep, |_, _| {}).unwrap();
     let (spec, sep) = Variant::Method(ChainMethod::Explicit, 1e-10)
         .apply(&cs)
         .unwrap();
     let (_, run_t) = cs.run_with(&spec, &sep, |_, _| {}).unwrap();
-    assert_eq!(run_r.insertions.len(), run_t.insertions.len());
-    let worst = run_r
-        .insertions
-        .iter()
-        .zip(&run_t.insertions)
-        .map(|(a, b)| (a.t - b.t).abs())
-        .fold(0.0, f64::max);
-    eprintln!(
-        "{} insertions, largest time difference {worst:.3e} s; switches {} vs {}",
-        run_r.insertions.len(),
-        run_r.switches.len(),
-        run_t.switches.len()
-    );
-    assert!(worst < INSERTION_TOL, "insertion times differ by {worst} s");
+    let rodas4 = ChainMethod::Rosenbrock {
+        method: RosenbrockMethod::Rodas4,
+        rtol: Some(ChainMethod::RODAS3_RTOL),
+    };
+    for method in [method_named("rodas3"), rodas4] {
+        let label = method.label();
+        let ours = run_case(&cs, &Variant::Method(method, cs.spec.rtol), false).unwrap();
+        for (name, a, b, floor) in [
+            (
+                "final length error",
+                ours.errors.final_length_error_m,
+                reference.errors.final_length_error_m,
+                BAR_M,
+            ),
+            (
+                "max length error",
+                ours.errors.max_length_error_m,
+                reference.errors.max_length_error_m,
+                BAR_M,
+            ),
+            (
+                "end-body offset",
+                ours.errors.end_body_offset_m,
+                reference.errors.end_body_offset_m,
+                BAR_M,
+            ),
+            (
+                "final swing in plane (deg)",
+                ours.swing.in_plane_rad.to_degrees(),
+                reference.swing.in_plane_rad.to_degrees(),
+                BAR_DEG,
+            ),
+            (
+                "final swing out of plane (deg)",
+                ours.swing.out_of_plane_rad.to_degrees(),
+                reference.swing.out_of_plane_rad.to_degrees(),
+                BAR_DEG,
+            ),
+        ] {
+            eprintln!("{name}: {label} {a:.6e}, Tsit45 {b:.6e}");
+            assert!(
+                (a - b).abs() <= (BAR_REL * b.abs()).max(floor),
+                "{label}, {name}: {a} vs {b}"
+            );
+        }
+        assert_eq!(ours.n_points, reference.n_points);
+        // the insertions, located as events: the same count, at the same times
+        let (spec, sep) = Variant::Method(method, cs.spec.rtol).apply(&cs).unwrap();
+        let (_, run_r) = cs.run_with(&spec, &sep, |_, _| {}).unwrap();
+        assert_eq!(run_r.insertions.len(), run_t.insertions.len());
+        let worst = run_r
+            .insertions
+            .iter()
+            .zip(&run_t.insertions)
+            .map(|(a, b)| (a.t - b.t).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{label}: {} insertions, largest time difference {worst:.3e} s; switches {} vs {}",
+            run_r.insertions.len(),
+            run_r.switches.len(),
+            run_t.switches.len()
+        );
+        assert!(
+            worst < INSERTION_TOL,
+            "{label}: insertion times differ by {worst} s"
+        );
+    }
 }
 
 #[test]
