@@ -39,8 +39,9 @@
 //!   the code rodas.f): 6 stages, order 4, embedded order 3, both stiffly accurate, gamma = 1/4; entered
 //!   in the u-form as rodas.f prints it ([`Tableau::from_u_form`]). Measured on the paper cases against
 //!   RODAS3 (`validation/CHAIN.md`, "Fourth pass"): at the same tolerance 35-47 % fewer steps at 3 km,
-//!   none fewer at 1 km (there the steps follow the short first link's snaps), at 1.9 times the cost
-//!   per step; kept as a choice for tight tolerances, not the fast default.
+//!   none fewer at 1 km ideal (there the steps follow the short first link's snaps), at 1.6-1.9 times
+//!   the cost per step: 7-15 % fewer instructions on the -20 deg cases and the relay, 23-55 % more on
+//!   the ideal ones; a choice, not the fast default.
 //!
 //! The order conditions of the three tableaus (up to order 3, and all eight of order 4 for RODAS4) are
 //! checked in `tests/val_chain_rosenbrock.rs`.
@@ -391,8 +392,9 @@ impl Tableau {
                 2,
             ),
             RosenbrockMethod::Rodas4 => {
-                // u-form as printed in rodas.f (Hairer & Wanner), METH = 1: the fifth stage's
-                // argument is the embedded solution, the sixth's the solution less its last increment
+                // u-form as printed in rodas.f (Hairer & Wanner), METH = 1: the sixth stage's
+                // argument is the embedded solution, the solution less its last increment u_6 (the
+                // error estimate), so both are stiffly accurate
                 let mut a = [[0.0; MAX_STAGES]; MAX_STAGES];
                 let mut c = [[0.0; MAX_STAGES]; MAX_STAGES];
                 a[1][0] = 1.544;
