@@ -226,19 +226,30 @@ fn val_rosenbrock_tableaus_order_conditions_and_stability() {
     }
     // RODAS4 is entered in the u-form of rodas.f; the published form derived from it must give back
     // the stage times c_i and the weights d_i of f_t printed beside it (rodas.f, Hairer & Wanner), which
-    // the u-form does not contain: a check of every digit of a and c entered
+    // the u-form does not contain: a check of the entered a and c to DERIVED_TOL (their entries, up to
+    // 34 in size, go through two triangular inversions and products over six stages: round-off, measured
+    // 6.7e-16; a digit mistyped in about the 12th place or before shows)
+    const DERIVED_TOL: f64 = 1e-12;
     let tab = Tableau::of(RosenbrockMethod::Rodas4);
     let printed_c = [0.0, 0.386, 0.21, 0.63, 1.0, 1.0];
     let printed_d = [0.25, -0.1043, 0.1035, -0.3620000000000023e-1, 0.0, 0.0];
+    let worst = (0..6)
+        .map(|i| {
+            (tab.t[i] - printed_c[i])
+                .abs()
+                .max((tab.gamma_sum[i] - printed_d[i]).abs())
+        })
+        .fold(0.0, f64::max);
+    eprintln!("RODAS4: derived stage times and f_t weights within {worst:.1e} of rodas.f's");
     for i in 0..6 {
         assert!(
-            (tab.t[i] - printed_c[i]).abs() < ORDER_CONDITION_TOL * 1e2,
+            (tab.t[i] - printed_c[i]).abs() < DERIVED_TOL,
             "RODAS4 stage time {i}: {} against {}",
             tab.t[i],
             printed_c[i]
         );
         assert!(
-            (tab.gamma_sum[i] - printed_d[i]).abs() < ORDER_CONDITION_TOL * 1e2,
+            (tab.gamma_sum[i] - printed_d[i]).abs() < DERIVED_TOL,
             "RODAS4 d_{i}: {} against {}",
             tab.gamma_sum[i],
             printed_d[i]
