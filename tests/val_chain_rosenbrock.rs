@@ -7,7 +7,7 @@
 
 mod common;
 
-use nalgebra::{DMatrix, DVector, Matrix3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use tether_deploy::app::studies::{run_case, Variant};
 use tether_deploy::chain::blocktri::{BlockTridiagonal, SingularPivot};
 use tether_deploy::chain::forces::{Brake, ChainModel, Mechanism, Reference};
@@ -547,6 +547,19 @@ fn val_blocktri_matches_a_dense_solve_and_reports_singular_pivots() {
             .zip(&b)
             .fold(0.0f64, |s, (p, q)| s.max((p - q).abs()));
         assert!(res < SOLVE_TOL * scale, "residual {res:e}");
+        // the right-hand side given block by block (the stage solve's fused form): the same
+        // operations, so the same bits
+        let mut x_from = vec![f64::NAN; 3 * n];
+        m.solve_from(&mut x_from, |_, k| {
+            Vector3::new(b[3 * k], b[3 * k + 1], b[3 * k + 2])
+        });
+        assert!(
+            x_from
+                .iter()
+                .zip(&x)
+                .all(|(p, q)| p.to_bits() == q.to_bits()),
+            "solve_from differs from solve"
+        );
     }
     // negative control: a zero pivot block is reported with its block row
     let mut sing = BlockTridiagonal::new(3);

@@ -82,28 +82,35 @@ impl BlockTridiagonal {
 
     /// Solve A x = b in place (`b`: 3 n values, block k in `b[3k..3k+3]`) with the last factorization.
     pub fn solve(&self, b: &mut [f64]) {
+        self.solve_from(b, get3);
+    }
+
+    /// Solve A x = b with the last factorization, the right-hand side's block k given by `rhs(x, k)`
+    /// (called once per block, in order k = 0, 1, ..., n - 1, before block k of `x` is written; `x` is
+    /// passed back so that `rhs` may read it, as [`Self::solve`] does), the solution written to `x` (3 n
+    /// values). The same operations in the same order as [`Self::solve`] on the assembled b, so the
+    /// same result bit for bit: a caller that forms b from other vectors saves the pass that stores it.
+    pub fn solve_from<R>(&self, x: &mut [f64], mut rhs: R)
+    where
+        R: FnMut(&[f64], usize) -> Vector3<f64>,
+    {
         let n = self.n();
-        debug_assert_eq!(b.len(), 3 * n);
-        let get = |b: &[f64], k: usize| Vector3::new(b[3 * k], b[3 * k + 1], b[3 * k + 2]);
-        let put = |b: &mut [f64], k: usize, v: Vector3<f64>| {
-            b[3 * k] = v.x;
-            b[3 * k + 1] = v.y;
-            b[3 * k + 2] = v.z;
-        };
+        assert_eq!(x.len(), 3 * n, "a block-tridiagonal solve needs 3 n values");
         // forward: z_k = b_k - L_k z_{k-1}
-        let mut prev = get(b, 0);
+        let mut prev = rhs(x, 0);
+        put3(x, 0, prev);
         for k in 1..n {
-            let z = get(b, k) - self.mult[k] * prev;
-            put(b, k, z);
+            let z = rhs(x, k) - self.mult[k] * prev;
+            put3(x, k, z);
             prev = z;
         }
         // back: x_k = P_k^{-1} (z_k - A_{k,k+1} x_{k+1})
-        let mut next = self.inv_pivot[n - 1] * get(b, n - 1);
-        put(b, n - 1, next);
+        let mut next = self.inv_pivot[n - 1] * get3(x, n - 1);
+        put3(x, n - 1, next);
         for k in (0..n - 1).rev() {
-            let x = self.inv_pivot[k] * (get(b, k) - self.upper[k] * next);
-            put(b, k, x);
-            next = x;
+            let v = self.inv_pivot[k] * (get3(x, k) - self.upper[k] * next);
+            put3(x, k, v);
+            next = v;
         }
     }
 
@@ -122,6 +129,20 @@ impl BlockTridiagonal {
             y[3 * k..3 * k + 3].copy_from_slice(v.as_slice());
         }
     }
+}
+
+/// Block k (values 3k..3k+3) of `b`.
+#[inline(always)]
+fn get3(b: &[f64], k: usize) -> Vector3<f64> {
+    Vector3::new(b[3 * k], b[3 * k + 1], b[3 * k + 2])
+}
+
+/// Write block k (values 3k..3k+3) of `b`.
+#[inline(always)]
+fn put3(b: &mut [f64], k: usize, v: Vector3<f64>) {
+    b[3 * k] = v.x;
+    b[3 * k + 1] = v.y;
+    b[3 * k + 2] = v.z;
 }
 
 /// Inverse of a 3 x 3 matrix by its adjugate, None if the determinant is zero or not finite, or so small

@@ -671,6 +671,7 @@ fn rates(
         .iter()
         .zip(std::iter::once(1.0 / first_rest).chain(geo.inv_fixed_rest.iter().copied()));
     let mut carried: Option<[f64; 3]> = None;
+    let om = frame.omega;
     for (k, ((yk, dk), &inv_m)) in points
         .chunks_exact(6)
         .zip(dy[..6 * n].chunks_exact_mut(6))
@@ -717,7 +718,6 @@ fn rates(
             f
         }
     };
-    let om = frame.omega;
     if om != 0.0 {
         // - Omega e_z x (a, b, c) = Omega (b, -a, 0) for every position and velocity
         for v in dy[..6 * n]
@@ -941,6 +941,11 @@ impl StageSystem {
     }
 
     /// Solve (I / tau - J) u = r (full state layout, 6 n + 4 values) with the last factorization.
+    ///
+    /// The reduced right-hand side M (r_v + P r_q) is formed block by block inside the elimination's
+    /// forward sweep and the velocities u_v = P u_q - r_q inside the last pass (one pass over the points
+    /// fewer each way than forming, solving and expanding in turn, with the same operations in the same
+    /// order, so bitwise the same result).
     fn solve(&mut self, r: &[f64], u: &mut [f64]) {
         let n = self.masses.len();
         let il = 6 * n;
@@ -950,43 +955,58 @@ impl StageSystem {
         let m_i = self.m_i;
         // P x = x / tau + Omega e_z x x
         let p = |x: &[f64]| [x[0] * it - om * x[1], x[1] * it + om * x[0], x[2] * it];
-        for ((rk, wk), mk) in r[..6 * n]
-            .chunks_exact(6)
-            .zip(self.work.chunks_exact_mut(3))
-            .zip(&self.masses)
-        {
+        let masses = &self.masses;
+        // block k of M (r_v + P r_q)
+        let reduced = |k: usize| {
+            let rk = &r[6 * k..6 * k + 6];
             let pr = p(&rk[..3]);
-            wk[0] = mk * (rk[3] + pr[0]);
-            wk[1] = mk * (rk[4] + pr[1]);
-            wk[2] = mk * (rk[5] + pr[2]);
-        }
-        if self.releasing {
-            self.tri.solve(&mut self.work);
+            let mk = masses[k];
+            Vector3::new(
+                mk * (rk[3] + pr[0]),
+                mk * (rk[4] + pr[1]),
+                mk * (rk[5] + pr[2]),
+            )
+        };
+        // the border's share of u_q per point: x_col u_l when releasing, none otherwise
+        let ul = if self.releasing {
+            self.tri.solve_from(&mut self.work, |_, k| reduced(k));
             let bl = m_i * r[il + 1] + (m_i * it + self.f_v) * r[il];
             let wx = self.row[0].dot(&v3(&self.work, 0)) + self.row[1].dot(&v3(&self.work, 3));
             let ul = (bl - wx) / self.schur;
-            for (w, x) in self.work.iter_mut().zip(&self.x_col) {
-                *w -= x * ul;
-            }
             u[il] = ul;
             u[il + 1] = ul * it - r[il];
+            Some(ul)
         } else {
             let ul = tau * r[il];
-            for j in 0..3 {
-                self.work[j] -= self.col[0][j] * ul;
-                self.work[3 + j] -= self.col[1][j] * ul;
-            }
-            self.tri.solve(&mut self.work);
+            let col = self.col;
+            self.tri.solve_from(&mut self.work, |_, k| {
+                let w = reduced(k);
+                if k < 2 {
+                    Vector3::new(
+                        w[0] - col[k][0] * ul,
+                        w[1] - col[k][1] * ul,
+                        w[2] - col[k][2] * ul,
+                    )
+                } else {
+                    w
+                }
+            });
             u[il] = ul;
             u[il + 1] = tau * r[il + 1];
-        }
-        for ((uk, rk), wk) in u[..6 * n]
+            None
+        };
+        for (((uk, rk), wk), xk) in u[..6 * n]
             .chunks_exact_mut(6)
             .zip(r[..6 * n].chunks_exact(6))
             .zip(self.work.chunks_exact(3))
+            .zip(self.x_col.chunks_exact(3))
         {
-            let pu = p(wk);
-            uk[..3].copy_from_slice(wk);
+            let q = match ul {
+                Some(ul) => [wk[0] - xk[0] * ul, wk[1] - xk[1] * ul, wk[2] - xk[2] * ul],
+                None => [wk[0], wk[1], wk[2]],
+            };
+            let pu = p(&q);
+            uk[..3].copy_from_slice(&q);
             uk[3] = pu[0] - rk[0];
             uk[4] = pu[1] - rk[1];
             uk[5] = pu[2] - rk[2];
@@ -1075,7 +1095,8 @@ fn damping_error(damping: f64) -> SolverError {
     }
 }
 
-/// out = base + sum_j c_j u_j, with u_j the j-th block of `len = out.len()` values of `u`, in one pass.
+/// out = base + sum_j c_j u_j, with u_j the j-th block of `len = out.len()` values of `u`, summed from
+/// j = 0 on (in one pass for up to four terms: bitwise the sum term by term).
 fn combine(out: &mut [f64], base: &[f64], u: &[f64], c: &[f64]) {
     let len = out.len();
     let blk = |j: usize| &u[j * len..(j + 1) * len];
@@ -1098,6 +1119,19 @@ fn combine(out: &mut [f64], base: &[f64], u: &[f64], c: &[f64]) {
                 *o = b + c0 * x0 + c1 * x1 + c2 * x2;
             }
         }
+        [c0, c1, c2, c3] => {
+            for (((((o, b), x0), x1), x2), x3) in out
+                .iter_mut()
+                .zip(base)
+                .zip(blk(0))
+                .zip(blk(1))
+                .zip(blk(2))
+                .zip(blk(3))
+            {
+                *o = b + c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3;
+            }
+        }
+        // five terms and more (RODAS4): term by term, in the same order as the arms above
         _ => {
             out.copy_from_slice(base);
             for (j, cj) in c.iter().enumerate() {
@@ -1244,6 +1278,8 @@ where
     let mut f1 = vec![0.0; len];
     let mut yq = vec![0.0; len];
     let mut ft = vec![0.0; len];
+    let mut err = vec![0.0; len];
+    let zeros = vec![0.0; len];
     // whether f_t has entries beyond those of the brake (V_l, W_brake)
     let ft_dense = !frame.autonomous_gravity(model);
     // root functions then link gaps, at the step's start, end and a trial point
@@ -1383,18 +1419,11 @@ where
         let mut finite = true;
         {
             // err_k = sum_i e_i u_ik, summed from the first stage on (RODAS3's four terms in the order
-            // of the former unrolled loop, so its result is bitwise unchanged)
-            let e = &tab.e[..s];
-            for (k, ((yk, y1k), ak)) in y[..len]
-                .iter()
-                .zip(&y1[..len])
-                .zip(&atol[..len])
-                .enumerate()
+            // of the former unrolled loop); from 0 + e_0 u_0k, which differs from e_0 u_0k only in the
+            // sign of a zero, which q^2 does not see: the norm is bitwise that of the sum from e_0 u_0k
+            combine(&mut err, &zeros, &u, &tab.e[..s]);
+            for (((yk, y1k), ak), ek) in y[..len].iter().zip(&y1[..len]).zip(&atol[..len]).zip(&err)
             {
-                let mut ek = e[0] * u[k];
-                for (i, ei) in e.iter().enumerate().skip(1) {
-                    ek += ei * u[i * len + k];
-                }
                 let w = ak + rtol * yk.abs().max(y1k.abs());
                 let q = ek / w;
                 sum += q * q;
@@ -1515,8 +1544,12 @@ where
                 Ok(out)
             };
             let mut yb = yi.borrow_mut();
-            yb.copy_from_slice(if cut { &yq } else { &y1 });
-            frame.turn(t_end_step, 1.0, &mut yb);
+            // without an event, the root functions' last evaluation (at t1, of y1) left y1 turned to
+            // inertial axes in yb: the observer's state as it is
+            if nr == 0 || event.is_some() {
+                yb.copy_from_slice(if cut { &yq } else { &y1 });
+                frame.turn(t_end_step, 1.0, &mut yb);
+            }
             observer(&StepView::new(t, t_end_step, &yb, user_root, &interp))
         };
         if cut {
