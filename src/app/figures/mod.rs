@@ -25,14 +25,16 @@ pub use paper::{fig2, fig3, fig4, fig5};
 pub use studies::{convergence, monte_carlo, sweep, work_precision};
 pub use tuning::tune_contour;
 
-/// Colours of the cases in the studies' figures: black, red, blue, green, brown, purple.
-const PALETTE: [(u8, u8, u8); 6] = [
+/// Colours of the cases in the studies' figures: black, red, blue, green, brown, purple, teal (seven,
+/// so that the work-precision study's seven methods each have their own).
+const PALETTE: [(u8, u8, u8); 7] = [
     (0, 0, 0),
     (200, 0, 0),
     (0, 90, 200),
     (0, 150, 60),
     (160, 90, 0),
     (130, 0, 160),
+    (0, 150, 160),
 ];
 
 /// A failed write as the plot error it is reported as.
