@@ -671,7 +671,6 @@ fn rates(
         .iter()
         .zip(std::iter::once(1.0 / first_rest).chain(geo.inv_fixed_rest.iter().copied()));
     let mut carried: Option<[f64; 3]> = None;
-    let om = frame.omega;
     for (k, ((yk, dk), &inv_m)) in points
         .chunks_exact(6)
         .zip(dy[..6 * n].chunks_exact_mut(6))
@@ -718,6 +717,7 @@ fn rates(
             f
         }
     };
+    let om = frame.omega;
     if om != 0.0 {
         // - Omega e_z x (a, b, c) = Omega (b, -a, 0) for every position and velocity
         for v in dy[..6 * n]
@@ -967,7 +967,8 @@ impl StageSystem {
                 mk * (rk[5] + pr[2]),
             )
         };
-        // the border's share of u_q per point: x_col u_l when releasing, none otherwise
+        // u_l, and with it the border's share x_col u_l of u_q, when releasing; when locked u_l = tau r_l
+        // is known and its column enters the right-hand side of blocks 0 and 1 instead
         let ul = if self.releasing {
             self.tri.solve_from(&mut self.work, |_, k| reduced(k));
             let bl = m_i * r[il + 1] + (m_i * it + self.f_v) * r[il];
