@@ -8,14 +8,15 @@
 mod common;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use tether_deploy::app::studies::{run_case, Variant};
+use tether_deploy::app::studies::Variant;
 use tether_deploy::chain::blocktri::{BlockTridiagonal, SingularPivot};
 use tether_deploy::chain::forces::{Brake, ChainModel, Mechanism, Reference};
+use tether_deploy::chain::measures::{errors, swing};
 use tether_deploy::chain::rosenbrock::{
     integrate_rosenbrock, integrate_rosenbrock_stats, rates_with_status, Axes, RosenbrockMethod,
     RosenbrockSettings, StageMatrix, Tableau, MAX_STAGES,
 };
-use tether_deploy::chain::simulate::ChainMethod;
+use tether_deploy::chain::simulate::{ChainMethod, ChainRun};
 use tether_deploy::chain::{idx_l, tolerances, Chain, ChainParams};
 use tether_deploy::scenario::Scenario;
 use tether_deploy::solver::{integrate, Control, Events, LinearAlgebra, Settings, SolverError};
@@ -821,47 +822,51 @@ fn val_rosenbrock_deployment_agrees_with_tsit45() {
         .chain()
         .unwrap()
         .case;
-    let reference = run_case(&cs, &Variant::Method(ChainMethod::Explicit, 1e-10), false).unwrap();
-    let (spec, sep) = Variant::Method(ChainMethod::Explicit, 1e-10)
-        .apply(&cs)
-        .unwrap();
-    let (_, run_t) = cs.run_with(&spec, &sep, |_, _| {}).unwrap();
+    // each method run once: its measures (as `run_case` reduces them) and its insertions
+    let run = |method: ChainMethod, rtol: f64| {
+        let (spec, sep) = Variant::Method(method, rtol).apply(&cs).unwrap();
+        let (prog, run) = cs.run_with(&spec, &sep, |_, _| {}).unwrap();
+        let errors = errors(&spec, &prog, &run);
+        let swing = swing(&run, spec.orbit.omega());
+        (errors, swing, run)
+    };
+    let (ref_errors, ref_swing, run_t) = run(ChainMethod::Explicit, 1e-10);
     let rodas4 = ChainMethod::Rosenbrock {
         method: RosenbrockMethod::Rodas4,
         rtol: Some(ChainMethod::RODAS3_RTOL),
     };
     for method in [method_named("rodas3"), rodas4] {
         let label = method.label();
-        let ours = run_case(&cs, &Variant::Method(method, cs.spec.rtol), false).unwrap();
+        let (our_errors, our_swing, run_r) = run(method, cs.spec.rtol);
         for (name, a, b, floor) in [
             (
                 "final length error",
-                ours.errors.final_length_error_m,
-                reference.errors.final_length_error_m,
+                our_errors.final_length_error_m,
+                ref_errors.final_length_error_m,
                 BAR_M,
             ),
             (
                 "max length error",
-                ours.errors.max_length_error_m,
-                reference.errors.max_length_error_m,
+                our_errors.max_length_error_m,
+                ref_errors.max_length_error_m,
                 BAR_M,
             ),
             (
                 "end-body offset",
-                ours.errors.end_body_offset_m,
-                reference.errors.end_body_offset_m,
+                our_errors.end_body_offset_m,
+                ref_errors.end_body_offset_m,
                 BAR_M,
             ),
             (
                 "final swing in plane (deg)",
-                ours.swing.in_plane_rad.to_degrees(),
-                reference.swing.in_plane_rad.to_degrees(),
+                our_swing.in_plane_rad.to_degrees(),
+                ref_swing.in_plane_rad.to_degrees(),
                 BAR_DEG,
             ),
             (
                 "final swing out of plane (deg)",
-                ours.swing.out_of_plane_rad.to_degrees(),
-                reference.swing.out_of_plane_rad.to_degrees(),
+                our_swing.out_of_plane_rad.to_degrees(),
+                ref_swing.out_of_plane_rad.to_degrees(),
                 BAR_DEG,
             ),
         ] {
@@ -871,10 +876,9 @@ fn val_rosenbrock_deployment_agrees_with_tsit45() {
                 "{label}, {name}: {a} vs {b}"
             );
         }
-        assert_eq!(ours.n_points, reference.n_points);
+        let points = |r: &ChainRun| r.samples.last().map_or(0, |s| s.n);
+        assert_eq!(points(&run_r), points(&run_t));
         // the insertions, located as events: the same count, at the same times
-        let (spec, sep) = Variant::Method(method, cs.spec.rtol).apply(&cs).unwrap();
-        let (_, run_r) = cs.run_with(&spec, &sep, |_, _| {}).unwrap();
         assert_eq!(run_r.insertions.len(), run_t.insertions.len());
         let worst = run_r
             .insertions
