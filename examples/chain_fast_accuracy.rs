@@ -15,7 +15,10 @@
 //! `DAMP=ETA` the links get the damping ETA N s (a diagnostic: a damped tether is another model). With
 //! `VEL_SCALE=V` (m/s) and `POS_SCALE=P` (m) the error weights' absolute scales of the velocities and
 //! positions replace the scenario's (1 m/s and 1 km; `chain::tolerances`): how many steps the velocity
-//! weights cost, for `validation/CHAIN.md`.
+//! weights cost, for `validation/CHAIN.md`. With `BAR=1` each line after the first two gets the
+//! measures outside issue 14's accuracy bar (`outside_bar`): the first method is the reference (Tsit45
+//! at 1e-10), the second the default whose energy residual the others must not exceed (Tsit45 at
+//! 1e-7); the second line itself is checked against the reference's measures only.
 use std::path::Path;
 use tether_deploy::app::studies::{run_case, Variant};
 use tether_deploy::chain::simulate::ChainMethod;
@@ -134,7 +137,14 @@ fn main() {
         }
         return;
     }
-    println!("method,setting,wall_s,steps,final_dL_m,max_dL_m,end_offset_m,swing_in_deg,swing_out_deg,max_dV,energy_res_J");
+    let bar = std::env::var_os("BAR").is_some();
+    println!(
+        "method,setting,wall_s,steps,final_dL_m,max_dL_m,end_offset_m,swing_in_deg,swing_out_deg,max_dV,energy_res_J{}",
+        if bar { ",outside_bar" } else { "" }
+    );
+    // with BAR: the first method is the reference, the second the default (whose energy residual the
+    // others must not exceed)
+    let mut firsts: Vec<tether_deploy::app::studies::Outcome> = Vec::new();
     for m in &args[4..] {
         let (name, set) = m.split_once(':').unwrap();
         let x: f64 = set.parse().unwrap();
@@ -149,8 +159,13 @@ fn main() {
         }
         let o = run_case(&cs, &Variant::Method(method, rtol), false).unwrap();
         let e = &o.errors;
+        let verdict = if bar && !firsts.is_empty() {
+            format!(",{}", outside_bar(&o, &firsts))
+        } else {
+            String::new()
+        };
         println!(
-            "{name},{set},{:.4},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.3e}",
+            "{name},{set},{:.4},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.3e}{verdict}",
             o.wall_s,
             o.steps,
             e.final_length_error_m,
@@ -161,6 +176,58 @@ fn main() {
             e.max_rate_error_m_per_s,
             e.energy_balance_residual_j
         );
+        if firsts.len() < 2 {
+            firsts.push(o);
+        }
+    }
+}
+
+/// The measures of `o` outside issue 14's accuracy bar, separated by spaces ("-" if none): the final
+/// and maximum length errors and the end-body offset within 1 % of the reference's (`firsts[0]`) or 1 cm,
+/// the final swing within 1 % or 0.01 deg, whichever is larger; and the energy balance residual no
+/// larger in magnitude than the default's (`firsts[1]`; not checked for the default itself).
+fn outside_bar(
+    o: &tether_deploy::app::studies::Outcome,
+    firsts: &[tether_deploy::app::studies::Outcome],
+) -> String {
+    let r = &firsts[0];
+    let (a, b) = (&o.errors, &r.errors);
+    let deg = |x: f64| x.to_degrees();
+    let mut out: Vec<&str> = [
+        (
+            "final_dL",
+            a.final_length_error_m,
+            b.final_length_error_m,
+            0.01,
+        ),
+        ("max_dL", a.max_length_error_m, b.max_length_error_m, 0.01),
+        ("end_offset", a.end_body_offset_m, b.end_body_offset_m, 0.01),
+        (
+            "swing_in",
+            deg(o.swing.in_plane_rad),
+            deg(r.swing.in_plane_rad),
+            0.01,
+        ),
+        (
+            "swing_out",
+            deg(o.swing.out_of_plane_rad),
+            deg(r.swing.out_of_plane_rad),
+            0.01,
+        ),
+    ]
+    .into_iter()
+    .filter(|(_, x, y, floor)| (x - y).abs() > (0.01 * y.abs()).max(*floor))
+    .map(|(name, ..)| name)
+    .collect();
+    if let Some(d) = firsts.get(1) {
+        if a.energy_balance_residual_j.abs() > d.errors.energy_balance_residual_j.abs() {
+            out.push("energy");
+        }
+    }
+    if out.is_empty() {
+        "-".to_string()
+    } else {
+        out.join(" ")
     }
 }
 

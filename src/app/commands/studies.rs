@@ -427,14 +427,46 @@ pub fn work_precision_command(
         cs.case.direction_errors().0.to_degrees(),
         cs.case.spec.segment * 1e-3
     );
+    // the scenario's own method, if the study ran it at the scenario's tolerance: the energy residual
+    // the others are compared with
+    let own = &cs.case.spec;
+    let own_rtol = match own.method {
+        ChainMethod::Verlet { .. } => f64::NAN,
+        _ => own.rtol,
+    };
+    let default = points
+        .iter()
+        .find(|p| {
+            p.method == own.method.family()
+                && (p.rtol == own_rtol || (p.rtol.is_nan() && own_rtol.is_nan()))
+                && match own.method {
+                    ChainMethod::Verlet { fraction } => p.fraction == fraction,
+                    _ => true,
+                }
+        })
+        .map(|p| {
+            let what = if p.rtol.is_nan() {
+                format!("{}, fraction {}", p.method, p.fraction)
+            } else {
+                format!("{} {:e}", p.method, p.rtol)
+            };
+            (what, p.energy_residual_j)
+        });
     figure(files, &fig, |p| {
-        crate::app::figures::work_precision(&title, &points, p)
+        crate::app::figures::work_precision(
+            &title,
+            &points,
+            default.as_ref().map(|(w, e)| (w.as_str(), *e)),
+            p,
+        )
     })?;
     let mut md = format!(
         "Work-precision on `{}` with {} m segments (figure `{}`; data `{tag}_work_precision.csv`). Reference: {} at \
          rtol {reference_rtol:e} ({:.1} s, max abs(l - L) = {} m). Error: the largest distance of the end point from the \
          reference's over the output times. Times are single runs on one core and vary by some 10 % between runs.\n\n\
-         | method | rtol or Verlet fraction | time (s) | steps | error (m) | max abs(l - L) (m) |\n|---|---|---|---|---|---|\n",
+         The energy balance residual (J) is the ledger's at the end (issue 14's accuracy bar: no worse than the scenario's \
+         own method's).\n\n\
+         | method | rtol or Verlet fraction | time (s) | steps | error (m) | max abs(l - L) (m) | energy residual (J) |\n|---|---|---|---|---|---|---|\n",
         sc.name,
         cs.case.spec.segment,
         fig.display(),
@@ -445,7 +477,7 @@ pub fn work_precision_command(
     for p in &points {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             p.method,
             if p.rtol.is_nan() {
                 format!("fraction {}", p.fraction)
@@ -463,7 +495,8 @@ pub fn work_precision_command(
             } else {
                 p.failure.clone().unwrap_or_default()
             },
-            num(p.max_length_error_m)
+            num(p.max_length_error_m),
+            num(p.energy_residual_j)
         );
     }
     Ok((md, points))

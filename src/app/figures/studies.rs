@@ -1,7 +1,7 @@
 //! The studies' figures: convergence in the segment length, work-precision, one-parameter sweeps and
 //! the Monte Carlo distributions.
 
-use super::{save, save_grid, PALETTE};
+use super::{save_grid, PALETTE};
 use crate::app::plot::{Dash, Figure, LegendPos, MarkerShape, PlotError, Series};
 use crate::app::studies::Measure;
 use std::path::Path;
@@ -81,13 +81,16 @@ pub fn convergence(
     save_grid(&figs, 2, path, (1600, 1200))
 }
 
-/// Work-precision diagram: error against computing time, log-log, one series per method (points at
-/// decreasing tolerance from left to right); failed runs, and runs equal to the reference (error 0, no
-/// place on a log axis), are left out. Errors are drawn as measured: near the reference's own accuracy
-/// they stop falling (a floor of the reference, not of the method).
+/// Work-precision diagram, two panels against computing time, log-log, one series per method (points at
+/// decreasing tolerance from left to right): the end point's largest difference from the reference, and
+/// the energy balance residual's magnitude, with that of `default` (the scenario's own method: its label
+/// and its residual, J) as a dashed line when the study ran it. Failed runs, and runs equal to the
+/// reference (error 0, no place on a log axis), are left out. Errors are drawn as measured: near the
+/// reference's own accuracy they stop falling (a floor of the reference, not of the method).
 pub fn work_precision(
     title: &str,
     points: &[crate::app::studies::work_precision::WorkPoint],
+    default: Option<(&str, f64)>,
     path: &Path,
 ) -> Result<(), PlotError> {
     let shapes = [
@@ -103,33 +106,73 @@ pub fn work_precision(
             methods.push(&p.method);
         }
     }
-    let mut f = Figure::new(
-        title,
-        "computing time (one core), s",
-        "max end-point difference from the reference, m",
-    )
-    .log_x(true)
-    .log_y(true)
-    .size(1100, 800)
-    // lower left: fast and accurate, where no method of the study reaches (the upper right holds the
-    // implicit methods' loosest tolerances)
-    .legend(LegendPos::LowerLeft);
-    for (i, m) in methods.iter().enumerate() {
-        let col = PALETTE[i % PALETTE.len()];
-        let pts: Vec<(f64, f64)> = points
-            .iter()
-            .filter(|p| {
-                p.method == *m && p.error_m.is_finite() && p.error_m > 0.0 && p.wall_s.is_finite()
-            })
-            .map(|p| (p.wall_s, p.error_m))
-            .collect();
-        f = f.series(
-            Series::new(*m, pts)
-                .color(col.0, col.1, col.2)
-                .markers(shapes[i % shapes.len()]),
-        );
-    }
-    save(&f, path)
+    let times: Vec<f64> = points
+        .iter()
+        .map(|p| p.wall_s)
+        .filter(|t| t.is_finite() && *t > 0.0)
+        .collect();
+    let (t_lo, t_hi) = (
+        times.iter().cloned().fold(f64::INFINITY, f64::min),
+        times.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+    );
+    type Of = fn(&crate::app::studies::work_precision::WorkPoint) -> f64;
+    let panels: [(String, &str, Of); 2] = [
+        (
+            format!("{title}: end point"),
+            "max end-point difference from the reference, m",
+            |p| p.error_m,
+        ),
+        (
+            "energy balance residual at the end".to_string(),
+            "abs(energy balance residual), J",
+            |p| p.energy_residual_j.abs(),
+        ),
+    ];
+    let figs: Vec<Figure> = panels
+        .iter()
+        .enumerate()
+        .map(|(k, (name, label, of))| {
+            // one legend, beside the second panel, where it covers no data (the panels share the
+            // colours)
+            let mut f = Figure::new(name.as_str(), "computing time (one core), s", *label)
+                .log_x(true)
+                .log_y(true)
+                .legend(if k == 0 {
+                    LegendPos::None
+                } else {
+                    LegendPos::OutsideRight
+                });
+            for (i, m) in methods.iter().enumerate() {
+                let col = PALETTE[i % PALETTE.len()];
+                let pts: Vec<(f64, f64)> = points
+                    .iter()
+                    .filter(|p| p.method == *m && p.wall_s.is_finite())
+                    .map(|p| (p.wall_s, of(p)))
+                    .filter(|(_, e)| e.is_finite() && *e > 0.0)
+                    .collect();
+                f = f.series(
+                    Series::new(*m, pts)
+                        .color(col.0, col.1, col.2)
+                        .markers(shapes[i % shapes.len()]),
+                );
+            }
+            if let (1, Some((what, e))) = (k, default) {
+                if e.is_finite() && e != 0.0 && t_lo < t_hi {
+                    f = f.series(
+                        Series::new(
+                            format!("default: {what}, {:.1e} J", e.abs()),
+                            [(t_lo, e.abs()), (t_hi, e.abs())],
+                        )
+                        .color(0, 0, 0)
+                        .dash(Dash::Dashed)
+                        .width(1),
+                    );
+                }
+            }
+            f
+        })
+        .collect();
+    save_grid(&figs, 2, path, (2200, 800))
 }
 
 /// One-parameter sweeps: four measures against the swept parameter, one series per case.

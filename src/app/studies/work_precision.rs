@@ -27,6 +27,10 @@ pub struct WorkPoint {
     pub error_m: f64,
     /// The run's maximum length error |l - L|, m (to show which tolerances change the answer).
     pub max_length_error_m: f64,
+    /// The run's energy balance residual at the end, J (`chain::measures::ChainErrors`): the mechanical
+    /// energy plus the work of the brake, the rest force and drag, less the energy the insertions booked,
+    /// against its initial value; zero for an exact solution (NaN if the run failed).
+    pub energy_residual_j: f64,
     /// Why the run failed, if it did.
     pub failure: Option<String>,
 }
@@ -75,6 +79,7 @@ pub fn work_precision(
                 steps: o.steps,
                 error_m: track_difference(&o.track, &r.track),
                 max_length_error_m: o.errors.max_length_error_m,
+                energy_residual_j: o.errors.energy_balance_residual_j,
                 failure: None,
             },
             Err(StudyError::Run { source, .. }) => WorkPoint {
@@ -85,6 +90,7 @@ pub fn work_precision(
                 steps: 0,
                 error_m: f64::INFINITY,
                 max_length_error_m: f64::NAN,
+                energy_residual_j: f64::NAN,
                 failure: Some(source.to_string()),
             },
             Err(e) => return Err(e),
@@ -98,11 +104,11 @@ pub fn work_precision(
 /// CSV of the work-precision points.
 pub fn work_precision_csv(points: &[WorkPoint]) -> String {
     let mut s = String::from(
-        "method,rtol,verlet_fraction,wall_s,steps,error_m,max_length_error_m,failure\n",
+        "method,rtol,verlet_fraction,wall_s,steps,error_m,max_length_error_m,energy_residual_j,failure\n",
     );
     for p in points {
         s.push_str(&format!(
-            "{},{:e},{},{:.4},{},{:.6e},{:.6e},{}\n",
+            "{},{:e},{},{:.4},{},{:.6e},{:.6e},{:.3e},{}\n",
             p.method,
             p.rtol,
             p.fraction,
@@ -110,6 +116,7 @@ pub fn work_precision_csv(points: &[WorkPoint]) -> String {
             p.steps,
             p.error_m,
             p.max_length_error_m,
+            p.energy_residual_j,
             p.failure.as_deref().unwrap_or("").replace(',', ";")
         ));
     }
