@@ -159,6 +159,15 @@ impl ChainMethod {
     /// stiffer tethers, damped links).
     pub const DEFAULT: ChainMethod = ChainMethod::Explicit;
 
+    /// The relative tolerance the method runs at, given the scenario's `rtol`: a Rosenbrock method's own
+    /// tolerance where it has one, the scenario's otherwise (the Verlet method has none and ignores it).
+    pub fn rtol(&self, scenario_rtol: f64) -> f64 {
+        match self {
+            ChainMethod::Rosenbrock { rtol: Some(r), .. } => *r,
+            _ => scenario_rtol,
+        }
+    }
+
     /// The method without its setting: [`Self::label`], except "Verlet" for every fraction and the
     /// Rosenbrock methods' name without their tolerance.
     pub fn family(&self) -> String {
@@ -899,7 +908,7 @@ pub fn fly_leg(
                 },
                 &mut observer,
             ),
-            ChainMethod::Rosenbrock { method, rtol } => integrate_rosenbrock(
+            ChainMethod::Rosenbrock { method, .. } => integrate_rosenbrock(
                 &model,
                 Events {
                     roots,
@@ -910,7 +919,7 @@ pub fn fly_leg(
                 &RosenbrockSettings {
                     method,
                     tol: tolerances(
-                        rtol.unwrap_or(spec.rtol),
+                        spec.method.rtol(spec.rtol),
                         spec.pos_scale,
                         spec.vel_scale,
                         n,

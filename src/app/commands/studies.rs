@@ -384,6 +384,15 @@ pub const REFERENCE: ChainMethod = ChainMethod::Implicit(
     crate::solver::LinearAlgebra::Sparse,
 );
 
+/// A work-precision point's setting: its rtol, or the Verlet method's fraction of its stability limit.
+fn setting(p: &WorkPoint) -> String {
+    if p.rtol.is_nan() {
+        format!("fraction {}", p.fraction)
+    } else {
+        format!("{:e}", p.rtol)
+    }
+}
+
 /// Work-precision of every method at `rtols` against [`REFERENCE`] at `reference_rtol`.
 pub fn work_precision_command(
     files: &mut FileSet,
@@ -427,31 +436,19 @@ pub fn work_precision_command(
         cs.case.direction_errors().0.to_degrees(),
         cs.case.spec.segment * 1e-3
     );
-    // the scenario's own method, if the study ran it at the scenario's tolerance: the energy residual
-    // the others are compared with
+    // the scenario's own method, if the study ran it at the tolerance (or Verlet fraction) it runs at:
+    // the energy residual the others are compared with
     let own = &cs.case.spec;
-    let own_rtol = match own.method {
-        ChainMethod::Verlet { .. } => f64::NAN,
-        _ => own.rtol,
-    };
     let default = points
         .iter()
         .find(|p| {
             p.method == own.method.family()
-                && (p.rtol == own_rtol || (p.rtol.is_nan() && own_rtol.is_nan()))
                 && match own.method {
                     ChainMethod::Verlet { fraction } => p.fraction == fraction,
-                    _ => true,
+                    m => p.rtol == m.rtol(own.rtol),
                 }
         })
-        .map(|p| {
-            let what = if p.rtol.is_nan() {
-                format!("{}, fraction {}", p.method, p.fraction)
-            } else {
-                format!("{} {:e}", p.method, p.rtol)
-            };
-            (what, p.energy_residual_j)
-        });
+        .map(|p| (format!("{} {}", p.method, setting(p)), p.energy_residual_j));
     figure(files, &fig, |p| {
         crate::app::figures::work_precision(
             &title,
@@ -479,11 +476,7 @@ pub fn work_precision_command(
             md,
             "| {} | {} | {} | {} | {} | {} | {} |",
             p.method,
-            if p.rtol.is_nan() {
-                format!("fraction {}", p.fraction)
-            } else {
-                format!("{:e}", p.rtol)
-            },
+            setting(p),
             if p.wall_s.is_finite() {
                 format!("{:.2}", p.wall_s)
             } else {
